@@ -1,0 +1,110 @@
+"""A step's constraints, merged into one constraint per chain, and the result of a translation."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from .constraints import AxisConflict, LinkageConstraint
+from .designator import NO_SPAN, Span
+from .errors import UnknownNameError
+
+
+@dataclass(frozen=True)
+class ConstraintSet:
+    """One step: constraints executed together; the step is complete when all hold.
+
+    * ``constraints``: one :class:`LinkageConstraint` per symbolic constraint, unmerged (the
+      controller monitors move/keep on these).
+    * ``chains``: the merged constraints, one per (tool, object, priority) — what is executed.
+    * ``conflicts``: Eq. 6 failures between constraints of the same chain and priority. A step
+      with conflicts is incompatible; its conflicting chain is left unmerged (never silently
+      merged) and must not be executed.
+    """
+
+    name: str
+    constraints: tuple[LinkageConstraint, ...]
+    chains: tuple[LinkageConstraint, ...]
+    conflicts: tuple[AxisConflict, ...] = ()
+
+    @property
+    def compatible(self) -> bool:
+        return not self.conflicts
+
+    @classmethod
+    def build(cls, name: str, constraints: Iterable[LinkageConstraint]) -> ConstraintSet:
+        """Group by chain and priority, check Eq. 6 pairwise, merge what is compatible."""
+        constraints = tuple(constraints)
+        groups: dict[tuple[str, str, int], list[LinkageConstraint]] = {}
+        for c in constraints:
+            groups.setdefault((c.tool, c.object, c.priority), []).append(c)
+        chains: list[LinkageConstraint] = []
+        conflicts: list[AxisConflict] = []
+        for members in groups.values():
+            group_conflicts = [
+                conflict
+                for i, a in enumerate(members)
+                for b in members[i + 1 :]
+                for conflict in a.conflicts_with(b)
+            ]
+            if group_conflicts:
+                conflicts.extend(group_conflicts)
+                chains.extend(members)
+                continue
+            merged = members[0]
+            for other in members[1:]:
+                merged = merged.merged_with(other)
+            chains.append(merged)
+        chains.sort(key=lambda c: c.priority)
+        return cls(name, constraints, tuple(chains), tuple(conflicts))
+
+    def to_wire(self) -> dict[str, object]:
+        return {
+            "name": self.name,
+            "chains": [c.to_wire() for c in self.chains],
+            "compatible": self.compatible,
+            "conflicts": [c.to_wire() for c in self.conflicts],
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class Ignored:
+    """An instruction that could not be completed into a constraint, and why."""
+
+    text: str
+    reason: str
+    step: str | None = None
+    span: Span = field(default=NO_SPAN, compare=False)
+
+    def to_wire(self) -> dict[str, object]:
+        wire: dict[str, object] = {"text": self.text, "reason": self.reason}
+        if self.step is not None:
+            wire["step"] = self.step
+        if self.span.line:
+            wire["line"] = self.span.line
+            wire["column"] = self.span.column
+        return wire
+
+
+@dataclass(frozen=True)
+class Translation:
+    """What a plan becomes: a sequence of constraint sets and the instructions left out."""
+
+    steps: tuple[ConstraintSet, ...]
+    ignored: tuple[Ignored, ...] = ()
+
+    @property
+    def compatible(self) -> bool:
+        return all(s.compatible for s in self.steps)
+
+    def step(self, name: str) -> ConstraintSet:
+        for s in self.steps:
+            if s.name == name:
+                return s
+        raise UnknownNameError("step", name, [s.name for s in self.steps])
+
+    def to_wire(self) -> dict[str, object]:
+        return {
+            "steps": [s.to_wire() for s in self.steps],
+            "ignored": [i.to_wire() for i in self.ignored],
+        }

@@ -1,0 +1,321 @@
+"""Constraints at the two levels of the paper: symbolic triples and virtual-linkage numbers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from .designator import NO_SPAN, Span
+from .errors import ConstraintError
+from .linkage import Linkage
+from .ranges import INF, Range
+
+
+class Mode(str, Enum):
+    """``move``: violated at the start, holds at the end. ``keep``: holds throughout."""
+
+    MOVE = "move"
+    KEEP = "keep"
+
+
+class Relation(str, Enum):
+    """How the first object's axis value relates to the second's, by an offset."""
+
+    LESS = "<"
+    GREATER = ">"
+    EQUAL = "="
+
+
+class RuleKind(str, Enum):
+    """Whether a rule bounds the axis' position ([m]/[rad]) or its force ([N]/[N m])."""
+
+    POSITION = "position"
+    FORCE = "force"
+
+
+@dataclass(frozen=True, slots=True)
+class AxisRule:
+    """One compiled 4-tuple ``(axis, relation, offset, tolerance)`` with its numbers evaluated.
+
+    ``offset`` and ``tolerance`` are in the axis' unit ([m] or [rad]; [N] for force rules).
+    """
+
+    axis: str
+    relation: Relation
+    offset: float
+    tolerance: float
+    kind: RuleKind = RuleKind.POSITION
+
+    def to_wire(self) -> dict[str, object]:
+        wire: dict[str, object] = {
+            "axis": self.axis,
+            "relation": self.relation.value,
+            "offset": self.offset,
+            "tolerance": self.tolerance,
+        }
+        if self.kind is not RuleKind.POSITION:
+            wire["kind"] = self.kind.value
+        return wire
+
+
+@dataclass(frozen=True, slots=True)
+class SymbolicConstraint:
+    """An interpreted instruction: canonical ``action`` between the frames ``tool`` and ``object``.
+
+    ``tool`` is a frame name such as ``spatula`` or ``spatula.blade``; ``object`` is the
+    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it.
+    """
+
+    action: str
+    tool: str
+    object: str
+    mode: Mode
+    name: str | None = None
+    priority: int = 0
+    text: str = field(default="", compare=False)
+    span: Span = field(default=NO_SPAN, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class ConstraintSource:
+    """What produced (part of) a linkage constraint: the symbolic constraint and its rules."""
+
+    constraint: SymbolicConstraint
+    rules: tuple[AxisRule, ...]
+
+    def to_wire(self) -> dict[str, object]:
+        c = self.constraint
+        wire: dict[str, object] = {
+            "action": c.action,
+            "tool": c.tool,
+            "object": c.object,
+            "mode": c.mode.value,
+            "rules": [r.to_wire() for r in self.rules],
+        }
+        if c.name is not None:
+            wire["name"] = c.name
+        if c.span.line:
+            wire["line"] = c.span.line
+        return wire
+
+    @property
+    def label(self) -> str:
+        """A short human name: the plan's name or the action triple."""
+        c = self.constraint
+        return c.name or f"({c.action!r}, {c.tool!r}, {c.object!r})"
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class LinkageConstraint:
+    """Eq. 1 of the paper on one tool/object chain: ``(positions, forces, weights)``.
+
+    * ``positions``: shape (6, 2), ``[lo, hi]`` per axis in [m] or [rad]; ±inf = unbounded.
+    * ``forces``: shape (6, 2), ``[lo, hi]`` per axis in [N] (linear) or [N m] (angular).
+    * ``weights``: shape (6,), 1 where the axis matters now, 0 where it is free.
+    * ``priority``: hierarchy level, 0 = highest.
+
+    Axis order is ``linkage.axes``. Arrays are read-only.
+    """
+
+    linkage: Linkage
+    tool: str
+    object: str
+    positions: np.ndarray
+    forces: np.ndarray
+    weights: np.ndarray
+    sources: tuple[ConstraintSource, ...] = ()
+    priority: int = 0
+
+    def __post_init__(self) -> None:
+        positions = _frozen(self.positions)
+        forces = _frozen(self.forces)
+        weights = _frozen(self.weights)
+        if positions.shape != (6, 2) or forces.shape != (6, 2):
+            raise ConstraintError(
+                f"positions and forces must have shape (6, 2), got {positions.shape} and "
+                f"{forces.shape}"
+            )
+        if weights.shape != (6,) or not np.isin(weights, (0.0, 1.0)).all():
+            raise ConstraintError(f"weights must be six 0/1 values, got {weights.tolist()}")
+        if np.isnan(positions).any() or np.isnan(forces).any():
+            raise ConstraintError("positions and forces must not contain NaN")
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "forces", forces)
+        object.__setattr__(self, "weights", weights)
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def free(cls, linkage: Linkage, tool: str, object: str, priority: int = 0) -> LinkageConstraint:
+        """A constraint that constrains nothing (all axes free, weight 0)."""
+        unbounded = np.tile([-INF, INF], (6, 1))
+        return cls(linkage, tool, object, unbounded, unbounded, np.zeros(6), (), priority)
+
+    # -- views --------------------------------------------------------------------------------
+    @property
+    def axes(self) -> tuple[str, ...]:
+        return self.linkage.axes
+
+    @property
+    def chain(self) -> tuple[str, str]:
+        """The pair of frames this constraint spans: ``(tool, object)``."""
+        return (self.tool, self.object)
+
+    def position_range(self, axis: int | str) -> Range:
+        i = self._index(axis)
+        return Range(float(self.positions[i, 0]), float(self.positions[i, 1]))
+
+    def force_range(self, axis: int | str) -> Range:
+        i = self._index(axis)
+        return Range(float(self.forces[i, 0]), float(self.forces[i, 1]))
+
+    def is_weighted(self, axis: int | str) -> bool:
+        return bool(self.weights[self._index(axis)])
+
+    @property
+    def has_force(self) -> bool:
+        """Whether any axis carries a bounded force range."""
+        return bool(np.isfinite(self.forces).any())
+
+    def _index(self, axis: int | str) -> int:
+        if isinstance(axis, int):
+            return axis
+        try:
+            return self.linkage.axes.index(axis)
+        except ValueError:
+            raise ConstraintError(
+                f"axis {axis!r} is not on the {self.linkage.value} linkage; "
+                f"its axes are {', '.join(self.linkage.axes)}"
+            ) from None
+
+    # -- reasoning (SPEC Eq. 6 and merge) -----------------------------------------------------
+    def conflicts_with(self, other: LinkageConstraint) -> tuple[AxisConflict, ...]:
+        """Axes where Eq. 6 fails: both weighted and their position (or force) ranges disjoint.
+
+        Only meaningful on the same chain; constraints on different chains never conflict here
+        (their interaction is the controller's rank test, SPEC Eq. 7).
+        """
+        if self.chain != other.chain or self.linkage is not other.linkage:
+            return ()
+        conflicts = []
+        for i, axis in enumerate(self.axes):
+            if not (self.weights[i] and other.weights[i]):
+                continue
+            for what, mine, theirs in (
+                ("position", self.position_range(i), other.position_range(i)),
+                ("force", self.force_range(i), other.force_range(i)),
+            ):
+                if mine.intersect(theirs).is_empty:
+                    conflicts.append(
+                        AxisConflict(axis, what, mine, theirs, self.sources, other.sources)
+                    )
+        return tuple(conflicts)
+
+    def compatible_with(self, other: LinkageConstraint) -> bool:
+        """SPEC Eq. 6 on every axis."""
+        return not self.conflicts_with(other)
+
+    def merged_with(self, other: LinkageConstraint) -> LinkageConstraint:
+        """Intersect position and force ranges; an axis is important if either input's is.
+
+        Raises :class:`ConstraintError` when the two are on different chains or conflict; call
+        :meth:`conflicts_with` first to report conflicts instead.
+        """
+        if self.chain != other.chain or self.linkage is not other.linkage:
+            raise ConstraintError(
+                f"cannot merge constraints on different chains {self.chain} and {other.chain}"
+            )
+        conflicts = self.conflicts_with(other)
+        if conflicts:
+            raise ConstraintError(
+                "cannot merge conflicting constraints: " + "; ".join(str(c) for c in conflicts)
+            )
+        positions = np.column_stack(
+            (
+                np.maximum(self.positions[:, 0], other.positions[:, 0]),
+                np.minimum(self.positions[:, 1], other.positions[:, 1]),
+            )
+        )
+        forces = np.column_stack(
+            (
+                np.maximum(self.forces[:, 0], other.forces[:, 0]),
+                np.minimum(self.forces[:, 1], other.forces[:, 1]),
+            )
+        )
+        # A free (weight-0) axis contributes no range: keep the weighted side's bounds only.
+        for i in range(6):
+            if not self.weights[i]:
+                positions[i] = other.positions[i]
+                forces[i] = other.forces[i]
+            elif not other.weights[i]:
+                positions[i] = self.positions[i]
+                forces[i] = self.forces[i]
+        weights = np.maximum(self.weights, other.weights)
+        return LinkageConstraint(
+            self.linkage,
+            self.tool,
+            self.object,
+            positions,
+            forces,
+            weights,
+            self.sources + other.sources,
+            min(self.priority, other.priority),
+        )
+
+    def to_wire(self) -> dict[str, object]:
+        """The chain object of DESIGN.md's wire format."""
+        wire: dict[str, object] = {
+            "linkage": self.linkage.value,
+            "tool": self.tool,
+            "object": self.object,
+            "axes": list(self.axes),
+            "positions": [self.position_range(i).to_wire() for i in range(6)],
+            "forces": [self.force_range(i).to_wire() for i in range(6)],
+            "weights": [int(w) for w in self.weights],
+            "sources": [s.to_wire() for s in self.sources],
+        }
+        if self.priority:
+            wire["priority"] = self.priority
+        return wire
+
+    def __repr__(self) -> str:
+        ranges = ", ".join(
+            f"{a}={self.position_range(i)}" for i, a in enumerate(self.axes) if self.weights[i]
+        )
+        return f"LinkageConstraint({self.linkage.value} {self.tool}->{self.object}: {ranges})"
+
+
+@dataclass(frozen=True, slots=True)
+class AxisConflict:
+    """Eq. 6 failed on ``axis``: both constraints weight it and their ranges do not meet."""
+
+    axis: str
+    what: str  # "position" or "force"
+    first: Range
+    second: Range
+    first_sources: tuple[ConstraintSource, ...]
+    second_sources: tuple[ConstraintSource, ...]
+
+    def __str__(self) -> str:
+        a = ", ".join(s.label for s in self.first_sources) or "?"
+        b = ", ".join(s.label for s in self.second_sources) or "?"
+        return f"{self.what} of axis {self.axis!r}: {a} wants {self.first}, {b} wants {self.second}"
+
+    def to_wire(self) -> dict[str, object]:
+        return {
+            "axis": self.axis,
+            "kind": self.what,
+            "ranges": [self.first.to_wire(), self.second.to_wire()],
+            "constraints": [
+                [s.label for s in self.first_sources],
+                [s.label for s in self.second_sources],
+            ],
+            "message": str(self),
+        }
