@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -13,14 +13,14 @@ from .linkage import Linkage
 from .ranges import INF, Range
 
 
-class Mode(str, Enum):
+class Mode(StrEnum):
     """``move``: violated at the start, holds at the end. ``keep``: holds throughout."""
 
     MOVE = "move"
     KEEP = "keep"
 
 
-class Relation(str, Enum):
+class Relation(StrEnum):
     """How the first object's axis value relates to the second's, by an offset."""
 
     LESS = "<"
@@ -28,7 +28,7 @@ class Relation(str, Enum):
     EQUAL = "="
 
 
-class RuleKind(str, Enum):
+class RuleKind(StrEnum):
     """Whether a rule bounds the axis' position ([m]/[rad]) or its force ([N]/[N m])."""
 
     POSITION = "position"

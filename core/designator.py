@@ -7,7 +7,6 @@ Produced by ``symbolink.grammar``; read by ``symbolink.kb``. Every node carries 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,10 +122,12 @@ class Triple:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
-Node = Union[Symbol, Number, String, Variable, Binding, Property, Designator, Form, Perform, Triple]
+Node = (
+    Symbol | Number | String | Variable | Binding | Property | Designator | Form | Perform | Triple
+)
 
 #: What one instruction of a plan may be.
-Instruction = Union[Perform, Designator, Triple]
+Instruction = Perform | Designator | Triple
 
 
 @dataclass(frozen=True, slots=True)

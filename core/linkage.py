@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 
-class Linkage(str, Enum):
+class Linkage(StrEnum):
     """Which chain is spanned between object frame O and tool frame T (SPEC §5).
 
     * ``cylindrical`` for objects with a rotational symmetry axis: ``angle`` [rad] about O's z,
