@@ -1,1 +1,18 @@
+"""Reading text: CRAM designators, the paper's triples, plans, and offset expressions.
 
+``parse_text`` / ``parse_file`` turn designator or plan text into :class:`symbolink.core`
+AST nodes; ``format_plan`` / ``format_instruction`` print them back. ``parse_expression``
+reads the arithmetic offsets of relation→axis rules. Parsers are built on first use.
+"""
+
+from __future__ import annotations
+
+from .errors import ExpressionError, GrammarError
+from .expression import Expression, parse_expression
+
+__all__ = [
+    "Expression",
+    "ExpressionError",
+    "GrammarError",
+    "parse_expression",
+]

@@ -1,0 +1,49 @@
+"""``symbolink`` command line: one module per subcommand, each with ``register(subparsers)``.
+
+Exit codes: 0 success, 1 the work ran but found a problem (inconsistent KB, unreached step),
+2 bad input (syntax error, unknown name, unreadable file). Errors are printed without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from symbolink.core import SymbolinkError
+
+#: Subcommand modules under ``symbolink.cli``; each defines ``register(subparsers)`` which adds
+#: its parser and sets ``func`` (``args -> int`` exit code) as the parser's default.
+SUBCOMMANDS = ("translate", "kb")
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="symbolink",
+        description="Turn symbolic action designators into constraint sets and execute them.",
+    )
+    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        importlib.import_module(f"symbolink.cli.{name}").register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SymbolinkError as error:
+        print(f"symbolink: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

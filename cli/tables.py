@@ -1,0 +1,57 @@
+"""Readable text tables of translations, for people at a terminal."""
+
+from __future__ import annotations
+
+from symbolink.core import ConstraintSet, LinkageConstraint, Translation
+
+
+def _axis_sources(chain: LinkageConstraint, axis: str) -> str:
+    names = []
+    for source in chain.sources:
+        if any(rule.axis == axis for rule in source.rules):
+            names.append(f"{source.label} ({source.constraint.mode.value})")
+    return ", ".join(names)
+
+
+def format_chain(chain: LinkageConstraint, indent: str = "    ") -> list[str]:
+    header = f"{indent}chain {chain.tool} -> {chain.object}  [{chain.linkage.value}]"
+    if chain.priority:
+        header += f"  priority {chain.priority}"
+    lines = [header, f"{indent}  {'axis':<9} {'position':<22} {'force':<18} {'w':<2} sources"]
+    for i, axis in enumerate(chain.axes):
+        position = chain.position_range(i)
+        force = chain.force_range(i)
+        force_text = "-" if force.is_unbounded else str(force)
+        position_text = "free" if position.is_unbounded else str(position)
+        lines.append(
+            f"{indent}  {axis:<9} {position_text:<22} {force_text:<18} "
+            f"{int(chain.weights[i]):<2} {_axis_sources(chain, axis)}"
+        )
+    return lines
+
+
+def format_step(step: ConstraintSet) -> list[str]:
+    status = "compatible" if step.compatible else "INCOMPATIBLE"
+    lines = [f"step {step.name}  ({len(step.constraints)} constraints, {status})"]
+    for chain in step.chains:
+        lines.extend(format_chain(chain))
+    for conflict in step.conflicts:
+        lines.append(f"    conflict: {conflict}")
+    return lines
+
+
+def format_translation(translation: Translation) -> str:
+    lines: list[str] = []
+    for step in translation.steps:
+        lines.extend(format_step(step))
+        lines.append("")
+    if translation.ignored:
+        lines.append("ignored instructions:")
+        for item in translation.ignored:
+            where = f"line {item.span.line}: " if item.span.line else ""
+            text = " ".join(item.text.split())
+            if len(text) > 70:
+                text = text[:67] + "..."
+            lines.append(f"  {where}{text}")
+            lines.append(f"      {item.reason}")
+    return "\n".join(lines).rstrip() + "\n"

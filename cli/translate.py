@@ -1,0 +1,40 @@
+"""``symbolink translate FILE``: designators, triples or a plan → constraint sets per step."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .common import add_json_option, add_ontology_option, load_kb, print_json
+from .tables import format_translation
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "translate",
+        help="translate a designator/plan file into constraint sets",
+        description="Read CRAM designators, triples or a plan and print the constraint set of "
+        "every step (per chain: axes, ranges, weights and the constraints behind them). "
+        "Exit 0 on success, 1 when a step is incompatible, 2 on bad input.",
+    )
+    parser.add_argument(
+        "file", type=Path, help="designator or plan file (e.g. examples/pancake.plan)"
+    )
+    add_json_option(parser)
+    add_ontology_option(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from symbolink.grammar import parse_file
+    from symbolink.kb import translate_plan
+
+    plan = parse_file(args.file)
+    kb = load_kb(args)
+    translation = translate_plan(plan, kb)
+    if args.json:
+        print_json(translation.to_wire())
+    else:
+        sys.stdout.write(format_translation(translation))
+    return 0 if translation.compatible else 1
