@@ -9,10 +9,18 @@ from __future__ import annotations
 
 from .errors import ExpressionError, GrammarError
 from .expression import Expression, parse_expression
+from .printer import format_instruction, format_plan
+from .reader import MAX_BYTES, MAX_DEPTH, parse_file, parse_text
 
 __all__ = [
+    "MAX_BYTES",
+    "MAX_DEPTH",
     "Expression",
     "ExpressionError",
     "GrammarError",
+    "format_instruction",
+    "format_plan",
     "parse_expression",
+    "parse_file",
+    "parse_text",
 ]

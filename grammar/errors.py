@@ -95,3 +95,19 @@ class ExpressionError(SymbolinkError):
         self.text = text
         self.column = column
         self.expected = tuple(expected)
+
+
+class Located(Exception):
+    """Raised inside the grammar layer with a position; the reader turns it into GrammarError.
+
+    ``line``/``column`` are 1-based. Never escapes ``symbolink.grammar``.
+    """
+
+    def __init__(
+        self, message: str, line: int, column: int, expected: tuple[str, ...] = ()
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.line = line
+        self.column = column
+        self.expected = expected

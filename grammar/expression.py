@@ -237,7 +237,6 @@ def _parser() -> tuple[Lark, TerminalNames]:
 MAX_LENGTH = 1000
 
 
-@functools.lru_cache(maxsize=1024)
 def parse_expression(text: str) -> Expression:
     """Parse an offset expression such as ``height(obj1) / 2 + 0.03``.
 
@@ -245,6 +244,11 @@ def parse_expression(text: str) -> Expression:
     """
     if not isinstance(text, str):
         raise ExpressionError(f"an offset expression must be text, not {type(text).__name__}")
+    return _parse(text)
+
+
+@functools.lru_cache(maxsize=1024)
+def _parse(text: str) -> Expression:
     if not text.strip():
         raise ExpressionError(
             "empty offset expression; expected a number, 'pi' or a call such as radius(obj2)",

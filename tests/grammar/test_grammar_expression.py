@@ -139,3 +139,9 @@ def test_function_receives_the_object_argument() -> None:
 def test_non_number_result_is_an_error() -> None:
     with pytest.raises(ExpressionError, match="not a number"):
         parse_expression("radius(obj1)").evaluate({"radius": lambda obj: "big"})
+
+
+@pytest.mark.parametrize("value", [None, 0.5, ["radius(obj2)"]])
+def test_non_text_is_an_expression_error(value: object) -> None:
+    with pytest.raises(ExpressionError, match="must be text"):
+        parse_expression(value)  # type: ignore[arg-type]

@@ -1,0 +1,237 @@
+"""The designator parser: Lark LALR with a transformer that builds ``symbolink.core`` nodes.
+
+The transformer runs while the parser reduces (``transformer=`` passed to Lark), so the text is
+read in one pass with no intermediate tree. It decides what each list is:
+
+* ``(a|an|the KIND (key value ...) ...)`` → :class:`Designator` whose child lists are
+  :class:`Property` nodes;
+* ``(perform (an action ...))`` → :class:`Perform`;
+* any other list → :class:`Form` (``(and ...)``, ``(pose spatula ?loc)``).
+
+Problems found here are raised as :class:`Located`; the reader adds the source and line text.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+from importlib import resources
+
+from lark import Lark, Token, Transformer
+from symbolink.core.designator import (
+    Binding,
+    Designator,
+    Form,
+    Node,
+    Number,
+    Perform,
+    Property,
+    Span,
+    String,
+    Symbol,
+    Triple,
+    Variable,
+)
+
+from ._lark_errors import TerminalNames
+from .errors import Located
+
+#: Words that open a designator: ``(an action ...)``, ``(the object ...)``.
+QUANTIFIERS = frozenset({"a", "an", "the"})
+
+#: Escapes a quoted string may contain, and what they stand for.
+ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'"}
+_ESCAPE = re.compile(r"\\(.)", re.S)
+
+#: Human names of the pattern terminals, for "expected one of: ..." messages.
+TERMINAL_NAMES = {
+    "SYMBOL": ("SYMBOL",),
+    "STRING": ("STRING",),
+    "NUMBER": ("NUMBER",),
+    "VARIABLE": ("VARIABLE",),
+}
+TERMINAL_ORDER = ("SYMBOL", "STRING", "NUMBER", "VARIABLE", "'('", "')'", "','", "'='")
+
+
+def _span(first: Token, last: Token) -> Span:
+    """From the first character of ``first`` to the last character of ``last``."""
+    return Span(first.line, first.column, last.end_line, last.end_column - 1)
+
+
+def _token_span(token: Token) -> Span:
+    return Span(token.line, token.column, token.end_line, token.end_column - 1)
+
+
+def describe(node: object) -> str:
+    """A short human description of a node or token for messages."""
+    if isinstance(node, Token):
+        return f"{node.type.lower()} {str(node)!r}"
+    if isinstance(node, Designator):
+        return f"designator ({node.quantifier} {node.kind} ...)"
+    if isinstance(node, Perform):
+        return "(perform ...)"
+    if isinstance(node, Form):
+        return f"list ({node.head} ...)"
+    if isinstance(node, Triple):
+        return f"triple ({node.action!r}, ...)"
+    if isinstance(node, Binding):
+        return f"binding ?{node.variable.name} = ..."
+    if isinstance(node, Symbol):
+        return f"symbol {node.name!r}"
+    if isinstance(node, Variable):
+        return f"variable ?{node.name}"
+    if isinstance(node, String):
+        return f"string {node.value!r}"
+    if isinstance(node, Number):
+        return f"number {node.value}"
+    return type(node).__name__.lower()
+
+
+def _unescape(token: Token) -> str:
+    body = token[1:-1]
+    if "\\" not in body:
+        return body
+
+    def replace(match: re.Match[str]) -> str:
+        char = match.group(1)
+        if char in ESCAPES:
+            return ESCAPES[char]
+        line = token.line + body.count("\n", 0, match.start())
+        if line == token.line:
+            column = token.column + 1 + match.start()
+        else:
+            column = match.start() - body.rfind("\n", 0, match.start())
+        raise Located(
+            f"unknown escape '\\{char}' in a string; valid escapes: \\n \\t \\r \\\\ \\\" \\'",
+            line,
+            column,
+        )
+
+    return _ESCAPE.sub(replace, body)
+
+
+def _number(token: Token) -> Number:
+    text = str(token)
+    value: float = float(text) if any(c in text for c in ".eE") else int(text)
+    if not math.isfinite(value):
+        raise Located(f"number {text} is too large", token.line, token.column)
+    return Number(value, _token_span(token))
+
+
+def atom(item: Token | Node) -> Node:
+    """Turn a SYMBOL/NUMBER/STRING/VARIABLE token into its node; nodes pass through."""
+    if type(item) is not Token:
+        return item
+    kind = item.type
+    if kind == "SYMBOL":
+        return Symbol(str(item), Span(item.line, item.column, item.end_line, item.end_column - 1))
+    if kind == "STRING":
+        return String(_unescape(item), _token_span(item))
+    if kind == "NUMBER":
+        return _number(item)
+    return Variable(item[1:], _token_span(item))
+
+
+class _Build(Transformer):
+    """Callbacks for the LALR parser: each returns a core node (or the list of top items)."""
+
+    def start(self, items: list[Node]) -> list[Node]:
+        return items
+
+    def sexp(self, children: list) -> Node:
+        head: Token = children[1]
+        first, last = children[0], children[-1]
+        span = Span(first.line, first.column, last.end_line, last.end_column - 1)
+        name = str(head)
+        if name in QUANTIFIERS:
+            return _designator(name, head, children[2:-1], span)
+        if name == "perform":
+            return _perform(head, children[2:-1], span)
+        return Form(name, tuple([atom(item) for item in children[2:-1]]), span)
+
+    def binding(self, children: list) -> Binding:
+        token: Token = children[0]
+        value = atom(children[1])
+        end = value.span
+        span = Span(token.line, token.column, end.end_line, end.end_column)
+        return Binding(Variable(token[1:], _token_span(token)), value, span)
+
+    def triple(self, children: list[Token]) -> Triple:
+        strings = children[1:-1]
+        if len(strings) > 3:
+            extra = strings[3]
+            raise Located(
+                f"a triple has at most three strings (action, tool, object); found {len(strings)}",
+                extra.line,
+                extra.column,
+            )
+        values = [_unescape(token) for token in strings]
+        if not values[0].strip():
+            raise Located(
+                "the action of a triple is empty; expected e.g. ('move under', 'spatula')",
+                strings[0].line,
+                strings[0].column,
+            )
+        tool = values[1] if len(values) > 1 and values[1] else None
+        obj = values[2] if len(values) > 2 and values[2] else None
+        return Triple(values[0], tool, obj, _span(children[0], children[-1]))
+
+
+def _designator(quantifier: str, head: Token, items: list, span: Span) -> Designator:
+    if not items or not isinstance(items[0], Token) or items[0].type != "SYMBOL":
+        raise Located(
+            f"({quantifier} ...) is a designator and needs its kind next, "
+            "e.g. (an action ...), (an object ...), (a location ...)",
+            head.line,
+            head.column,
+            ("SYMBOL",),
+        )
+    properties = []
+    for item in items[1:]:
+        if type(item) is Form:
+            properties.append(Property(item.head, item.args, item.span))
+            continue
+        line, column = (
+            (item.line, item.column)
+            if isinstance(item, Token)
+            else (item.span.line, item.span.column)
+        )
+        raise Located(
+            f"inside ({quantifier} {items[0]} ...) every entry is a property such as "
+            f"(type push); found {describe(item)}",
+            line,
+            column,
+            ("'('",),
+        )
+    return Designator(quantifier, str(items[0]), tuple(properties), span)
+
+
+def _perform(head: Token, items: list, span: Span) -> Perform:
+    if len(items) == 1 and isinstance(items[0], Designator) and items[0].kind == "action":
+        return Perform(items[0], span)
+    found = "nothing" if not items else ", ".join(describe(item) for item in items[:3])
+    raise Located(
+        f"(perform ...) takes exactly one action designator, (perform (an action ...)); "
+        f"found {found}",
+        head.line,
+        head.column,
+    )
+
+
+@functools.cache
+def parser() -> tuple[Lark, TerminalNames]:
+    """The LALR parser with the transformer built in, and its terminals' human names.
+
+    Built on first use and kept for the process (it is stateless, so threads may share it).
+    """
+    grammar = resources.files(__package__).joinpath("designator.lark").read_text("utf-8")
+    lark = Lark(
+        grammar,
+        parser="lalr",
+        lexer="contextual",
+        propagate_positions=False,
+        transformer=_Build(),
+        maybe_placeholders=False,
+    )
+    return lark, TerminalNames(lark, TERMINAL_NAMES, TERMINAL_ORDER)
