@@ -1,0 +1,114 @@
+"""Joint-limit avoidance: a repelling joint velocity near the limits (SPEC Eq. 4, errata).
+
+With activation distance ``d`` [rad] and maximum repelling velocity ``h`` [rad/s]::
+
+    q̇_a = + h/d² (q_lo + d − q)²   if q < q_lo + d
+          − h/d² (q − q_hi + d)²   if q > q_hi − d
+          0                        otherwise
+
+continuous and differentiable over the whole range, 0 up to the activation distance and ``h``
+at the limit. Beyond a limit the distance is clamped, so the velocity stays ``h`` (it never
+grows without bound). If ``d`` exceeds half the range both terms add up (they cancel at the
+middle). An infinite limit (a continuous joint) never activates. The result is meant to be
+projected into the task's null space (Eq. 5, :func:`symbolink.controller.solver.solve`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .angles import ControllerInputError, as_vector
+
+
+def joint_limit_velocity(
+    q: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    activation_distance: np.ndarray | float,
+    max_velocity: np.ndarray | float,
+) -> np.ndarray:
+    """Eq. 4: the repelling velocity q̇_a [rad/s] (nq,) for positions ``q`` [rad] (nq,).
+
+    ``q_lower``, ``q_upper`` [rad] (nq,), ±inf for unlimited joints; ``activation_distance``
+    d > 0 [rad] and ``max_velocity`` h >= 0 [rad/s], scalars or (nq,).
+    """
+    q = as_vector("q", q)
+    nq = q.shape[0]
+    q_lower = as_vector("q_lower", q_lower, nq)
+    q_upper = as_vector("q_upper", q_upper, nq)
+    d = as_vector("activation_distance", activation_distance, nq)
+    h = as_vector("max_velocity", max_velocity, nq)
+    # one test for the common case; the specific message only when something is wrong
+    if not (
+        math.isfinite(float(q.sum()) + float(d.sum()) + float(h.sum()))
+        and d.min() > 0.0
+        and h.min() >= 0.0
+        and not (q_lower > q_upper).any()
+    ):
+        _explain(q, q_lower, q_upper, d, h)
+    # Penetration into the activation band, clamped to [0, d] (inf limits give 0).
+    below = np.minimum(np.maximum(q_lower + d - q, 0.0), d)
+    above = np.minimum(np.maximum(q - q_upper + d, 0.0), d)
+    return h / (d * d) * (below * below - above * above)
+
+
+def _explain(q, q_lower, q_upper, d, h) -> None:
+    if not np.isfinite(q).all():
+        raise ControllerInputError(f"q must be finite, got {q.tolist()}")
+    if (d <= 0).any() or not np.isfinite(d).all():
+        raise ControllerInputError(
+            f"activation_distance must be finite and > 0 [rad], got {d.tolist()}"
+        )
+    if (h < 0).any() or not np.isfinite(h).all():
+        raise ControllerInputError(
+            f"max_velocity must be finite and >= 0 [rad/s], got {h.tolist()}"
+        )
+    raise ControllerInputError(
+        f"q_lower must be <= q_upper, got {q_lower.tolist()} and {q_upper.tolist()}"
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class JointLimitAvoidance:
+    """Eq. 4 with its limits and parameters checked once: the control loop's fast path.
+
+    ``JointLimitAvoidance(q_lower, q_upper, d, h)(q)`` equals
+    ``joint_limit_velocity(q, q_lower, q_upper, d, h)`` ([rad], [rad/s]) but only checks ``q``'s
+    shape; build it once per robot.
+    """
+
+    q_lower: np.ndarray
+    q_upper: np.ndarray
+    activation_distance: np.ndarray
+    max_velocity: np.ndarray
+    _scale: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        q_lower = as_vector("q_lower", self.q_lower)
+        nq = q_lower.shape[0]
+        # validate everything through the checked function once (at the middle of the range)
+        middle = np.where(np.isfinite(q_lower), q_lower, 0.0)
+        joint_limit_velocity(middle, q_lower, self.q_upper, self.activation_distance, 0.0)
+        joint_limit_velocity(middle, q_lower, self.q_upper, 1.0, self.max_velocity)
+        d = as_vector("activation_distance", self.activation_distance, nq)
+        h = as_vector("max_velocity", self.max_velocity, nq)
+        object.__setattr__(self, "q_lower", q_lower)
+        object.__setattr__(self, "q_upper", as_vector("q_upper", self.q_upper, nq))
+        object.__setattr__(self, "activation_distance", d)
+        object.__setattr__(self, "max_velocity", h)
+        object.__setattr__(self, "_scale", h / (d * d))
+
+    def __call__(self, q: np.ndarray) -> np.ndarray:
+        """q̇_a [rad/s] (nq,) at ``q`` [rad] (nq,)."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != self.q_lower.shape:
+            raise ControllerInputError(
+                f"q must have shape {self.q_lower.shape}, got shape {q.shape}"
+            )
+        d = self.activation_distance
+        below = np.minimum(np.maximum(self.q_lower + d - q, 0.0), d)
+        above = np.minimum(np.maximum(q - self.q_upper + d, 0.0), d)
+        return self._scale * (below * below - above * above)

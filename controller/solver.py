@@ -1,0 +1,211 @@
+"""Prioritised, weighted, damped least squares: joint velocities from task levels (SPEC §6).
+
+Level 0 is solved as ``q̇₀ = (W₀J₀)⁺ W₀ẏ₀`` with the damped pseudo-inverse
+``A⁺ = (AᵀA + λ²I)⁻¹Aᵀ``. Each further level k is solved in the null space of all higher
+levels (classic recursive null-space projection)::
+
+    q̇_k = q̇_{k−1} + (A_k P_{k−1})⁺ (W_k ẏ_k − A_k q̇_{k−1}),     A_k = W_k J_k
+
+where ``P_{k−1}`` projects onto the null space of the stacked weighted rows ``A_0 … A_{k−1}``.
+Finally the ``secondary`` velocity (joint-limit avoidance, Eq. 4) is projected into the null
+space of *all* weighted task rows (Eq. 5): ``q̇ += (I − J⁺J) q̇_a``.
+
+Null-space projectors
+    ``P`` is built from the eigen-decomposition of the Gram matrix ``Σ A_iᵀA_i`` (nq × nq, so
+    its cost does not grow with the number of rows): a direction whose weighted singular value
+    σ is at least ``10 λ`` is blocked exactly (a lower level cannot disturb it, not even to
+    first order), a direction with σ ≤ λ is free, and in between the projector tapers smoothly
+    (a cubic step), so that the command stays continuous while the weights of Eq. 2b ramp in.
+    Rows with weight 0 have σ = 0 and do not constrain anything.
+
+Damping ``λ`` bounds the command near singular configurations (duplicate or rank-deficient
+rows): ``‖A⁺‖ ≤ 1/(2λ)``. With ``damping=0`` the plain minimum-norm least-squares solution is
+used and the projectors cut exactly at σ = 1e-6 · max(1, σ_max).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from .angles import ControllerInputError, as_vector
+
+#: Ratio of the singular value above which a direction is blocked exactly to the damping.
+BLOCK_RATIO = 10.0
+_TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RATIO · λ
+#: Relative singular-value cut of the projectors when damping = 0 (the Gram matrix squares σ,
+#: so rounding leaves null directions at σ ~ 1e-8 · σ_max).
+_EXACT_CUT = 1e-6
+
+
+class TaskLevel(NamedTuple):
+    """One priority level: ``jacobian`` (m, nq), desired ``velocity`` (m,), ``weights`` (m,).
+
+    Units per row are the task axis' ([m/s] or [rad/s] for ``velocity``; [m/rad] or [rad/rad]
+    for the Jacobian). Weights are in [0, 1]; a 0 row leaves its axis to the null space.
+    """
+
+    jacobian: np.ndarray
+    velocity: np.ndarray
+    weights: np.ndarray
+
+
+def stack_levels(levels: Sequence[TaskLevel]) -> TaskLevel:
+    """Several task levels of equal priority as one level (rows concatenated)."""
+    if not levels:
+        raise ControllerInputError("stack_levels needs at least one TaskLevel")
+    return TaskLevel(
+        np.vstack([lv.jacobian for lv in levels]),
+        np.concatenate([lv.velocity for lv in levels]),
+        np.concatenate([lv.weights for lv in levels]),
+    )
+
+
+def _check_level(index: int, level: object, nq: int) -> tuple[np.ndarray, np.ndarray]:
+    """The weighted rows ``W J`` and ``W ẏ`` of a level, checked."""
+    if not isinstance(level, TaskLevel):
+        raise ControllerInputError(
+            f"levels[{index}] must be a TaskLevel(jacobian, velocity, weights), got "
+            f"{type(level).__name__}"
+        )
+    jacobian = np.asarray(level.jacobian, dtype=float)
+    velocity = np.asarray(level.velocity, dtype=float)
+    weights = np.asarray(level.weights, dtype=float)
+    m = velocity.shape[0] if velocity.ndim == 1 else -1
+    if jacobian.shape != (m, nq) or weights.shape != (m,):
+        raise ControllerInputError(
+            f"levels[{index}]: jacobian must be (m, {nq}), velocity (m,) and weights (m,) with "
+            f"the same m; got {jacobian.shape}, {velocity.shape} and {weights.shape}"
+        )
+    if m == 0:
+        return jacobian, velocity
+    # NaN and ±inf propagate through a sum: one cheap test for the whole level
+    if not math.isfinite(float(jacobian.sum()) + float(velocity.sum())):
+        raise ControllerInputError(f"levels[{index}]: jacobian and velocity must be finite")
+    if not (weights.min() >= 0.0 and weights.max() <= 1.0):
+        raise ControllerInputError(
+            f"levels[{index}]: weights must lie in [0, 1], got {weights.tolist()}"
+        )
+    return weights[:, None] * jacobian, weights * velocity
+
+
+def _keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
+    """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
+    sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
+    if damping > 0:
+        t = np.minimum(np.maximum((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0), 1)
+        return t * t * (3.0 - 2.0 * t)
+    return (sigma <= _EXACT_CUT * max(1.0, float(sigma[-1]))).astype(float)
+
+
+def _projector(gram: np.ndarray, damping: float) -> np.ndarray:
+    """Null-space projector of the rows whose Gram matrix is ``gram`` (see module docstring)."""
+    eigenvalues, vectors = np.linalg.eigh(gram)
+    return (vectors * _keep(eigenvalues, damping)) @ vectors.T
+
+
+def solve(
+    levels: Sequence[TaskLevel],
+    nq: int,
+    secondary: np.ndarray | None = None,
+    damping: float = 1e-3,
+) -> np.ndarray:
+    """Joint velocity q̇ (nq,) [rad/s] realising ``levels`` in priority order (0 = highest).
+
+    ``secondary`` (nq,) [rad/s] — typically :func:`joint_limit_velocity` — is projected into
+    the null space of all weighted task rows. ``damping`` λ >= 0 (in the task rows' units).
+    """
+    if not isinstance(nq, int | np.integer) or nq <= 0:
+        raise ControllerInputError(f"nq must be a positive integer, got {nq!r}")
+    if not (damping >= 0 and math.isfinite(damping)):
+        raise ControllerInputError(f"damping must be finite and >= 0, got {damping!r}")
+    if secondary is not None:
+        secondary = as_vector("secondary", secondary, nq)
+        if not math.isfinite(float(secondary.sum())):
+            raise ControllerInputError("secondary must be finite")
+    qdot: np.ndarray | None = None  # None = nothing weighted yet (q̇ = 0, P = I)
+    gram = projector = None
+    damping_sq = damping * damping
+    last = len(levels) - 1
+    for index, level in enumerate(levels):
+        rows, target = _check_level(index, level, nq)
+        if not rows.any():
+            continue
+        need_projector = secondary is not None or index < last
+        if qdot is None:
+            gram = rows.T @ rows
+            if damping > 0:
+                # one eigen-decomposition gives the damped solution and the projector
+                eigenvalues, vectors = np.linalg.eigh(gram)
+                qdot = vectors @ ((vectors.T @ (rows.T @ target)) / (eigenvalues + damping_sq))
+                if need_projector:
+                    projector = (vectors * _keep(eigenvalues, damping)) @ vectors.T
+                continue
+            qdot = np.linalg.lstsq(rows, target, rcond=None)[0]
+        else:
+            restricted = rows @ projector
+            residual = target - rows @ qdot
+            if damping > 0:
+                hessian = restricted.T @ restricted
+                hessian.flat[:: nq + 1] += damping_sq
+                qdot += np.linalg.solve(hessian, restricted.T @ residual)
+            else:
+                qdot += np.linalg.lstsq(restricted, residual, rcond=None)[0]
+            gram += rows.T @ rows
+        if need_projector:
+            projector = _projector(gram, damping)
+    if qdot is None:
+        return np.zeros(nq) if secondary is None else secondary.copy()
+    if secondary is not None:
+        qdot += projector @ secondary
+    return qdot
+
+
+def scale_to_velocity_limits(qdot: np.ndarray, v_max: np.ndarray | float) -> np.ndarray:
+    """``qdot`` [rad/s] scaled as a whole so that no ``|q̇_i|`` exceeds ``v_max_i`` (> 0).
+
+    The direction is kept; a ``qdot`` already within the limits is returned unchanged (a copy).
+    """
+    qdot = as_vector("qdot", qdot)
+    v_max = as_vector("v_max", v_max, qdot.shape[0])
+    if not qdot.size:
+        return qdot.copy()
+    if not v_max.min() > 0:
+        raise ControllerInputError(f"v_max must be > 0 [rad/s], got {v_max.tolist()}")
+    ratio = float((np.abs(qdot) / v_max).max())
+    if not math.isfinite(ratio):
+        raise ControllerInputError(f"qdot must be finite, got {qdot.tolist()}")
+    return qdot / ratio if ratio > 1.0 else qdot.copy()
+
+
+def clamp_to_position_limits(
+    q: np.ndarray,
+    qdot: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """``qdot`` [rad/s] clipped per joint so that ``q + q̇ dt`` stays in ``[q_lower, q_upper]``.
+
+    A joint never crosses a limit: it may reach it exactly, and a joint already outside may only
+    move back towards the range (its outward velocity is set to 0). ``dt`` [s] > 0. Joints away
+    from their limits keep their velocity (so the task direction changes only when a limit is
+    about to be hit).
+    """
+    q = as_vector("q", q)
+    nq = q.shape[0]
+    qdot = as_vector("qdot", qdot, nq)
+    q_lower = as_vector("q_lower", q_lower, nq)
+    q_upper = as_vector("q_upper", q_upper, nq)
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ControllerInputError(f"dt must be finite and > 0 [s], got {dt!r}")
+    if not math.isfinite(float(q.sum()) + float(qdot.sum())):
+        raise ControllerInputError("q and qdot must be finite")
+    if (q_lower > q_upper).any():
+        raise ControllerInputError("q_lower must be <= q_upper on every joint")
+    lowest = np.minimum((q_lower - q) / dt, 0.0)
+    highest = np.maximum((q_upper - q) / dt, 0.0)
+    return np.minimum(np.maximum(qdot, lowest), highest)

@@ -1,0 +1,318 @@
+"""One virtual-linkage chain as a controller task: values, Jacobian, desired velocity, weights.
+
+A :class:`ChainTask` is built once per chain from a :class:`symbolink.core.LinkageConstraint`
+and evaluated at every control step::
+
+    task = ChainTask.from_constraint(chain, gain=4.0)
+    R_O_T, p_O_T = relative_pose(R_W_O, p_W_O, R_W_T, p_W_T)
+    J_rel = relative_jacobian(R_W_O, p_W_O, J_O, p_W_T, J_T)      # (6, nq), see below
+    state = task.evaluate(R_O_T, p_O_T, J_rel, measured_force=phi)  # phi: see force section
+    level = state.level                                            # a solver.TaskLevel
+
+``relative_jacobian`` (the ``relative_jacobian`` argument of :meth:`ChainTask.evaluate`) maps
+the joint velocity q̇ to the **twist of the tool frame T relative to the object frame O,
+expressed in O**: ``[v; ω] = J_rel q̇`` with ``v = d/dt p_O_T`` [m/s] (the velocity of T's
+origin seen from O, in O's axes) and ``ω`` [rad/s] the angular velocity of T relative to O in
+O's axes (``Ṙ_O_T = [ω]× R_O_T``). From Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobians
+``J_T``, ``J_O`` (6, nq; rows ``[linear; angular]``, linear = velocity of the frame's origin)::
+
+    J_rel = blockdiag(R_W_Oᵀ, R_W_Oᵀ) · [ J_T,lin − J_O,lin + [p_W_T − p_W_O]× J_O,ang ;
+                                           J_T,ang − J_O,ang ]
+
+(:func:`relative_jacobian` computes exactly this; ``J_O = None`` for a static object.)
+
+Force (Eq. 3)
+    On an axis with a bounded force range the controller offsets the position:
+    ``Δy = K_F (F_desired − F_measured)``, ``F_desired`` = the point of the force range nearest
+    to the measurement (so Δy = 0 inside the range), see :func:`force_offset`. The measured
+    generalised force on the virtual joints is what the tool exerts on its environment along
+    each axis (positive = pushing towards larger values of the axis); get it from a wrench with
+    :func:`symbolink.controller.linkage.linkage_forces`. :meth:`ChainTask.evaluate` turns Δy
+    into a desired velocity ``K_p · Δy_c`` where ``Δy_c`` is Δy clipped so that ``y + Δy_c``
+    stays inside the dead zone ``[lo + m, hi − m]``: the position range keeps priority — the
+    offset stops growing where the range would be left, and outside the dead zone only Eq. 2a
+    acts. While an offset is active the axis' weight rises (ramping to 1 when ``|Δy_c| ≥ m``),
+    so the null space cannot absorb the pressing motion. With no measurement
+    (``measured_force=None``) the tool is taken to exert no force (free motion).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from symbolink.core import LINEAR_AXES, Linkage, LinkageConstraint
+
+from .angles import ControllerInputError, as_matrix, as_vector
+from .linkage import linkage_values_and_jacobian
+from .range_control import ANGULAR_TOLERANCE, LINEAR_TOLERANCE, RangeSpec, range_spec
+from .solver import TaskLevel
+
+#: [N] (linear axes) or [N m] (angular axes): how far outside its force range a measured force
+#: may be and still count as satisfied.
+FORCE_TOLERANCE = 1.0
+
+
+class ChainState(NamedTuple):
+    """One evaluation of a chain (all arrays over the six axes of ``linkage.axes``).
+
+    * ``values`` y [m]/[rad]; ``jacobian`` dy/dq (6, nq);
+    * ``velocity`` desired ẏ [m/s]/[rad/s] (Eq. 2a, plus the force offset term);
+    * ``weights`` in [0, 1] (Eq. 2b, raised on active force axes, times importance);
+    * ``satisfied`` bool: position within range (± tolerance) and force within range
+      (± :data:`FORCE_TOLERANCE`); always True on an axis of importance 0;
+    * ``offset`` Δy of Eq. 3 actually applied (clipped to the dead zone), 0 where no force acts.
+    """
+
+    values: np.ndarray
+    jacobian: np.ndarray
+    velocity: np.ndarray
+    weights: np.ndarray
+    satisfied: np.ndarray
+    offset: np.ndarray
+
+    @property
+    def complete(self) -> bool:
+        """Whether every important axis is satisfied (the step's completion test)."""
+        return bool(self.satisfied.all())
+
+    @property
+    def level(self) -> TaskLevel:
+        """This chain's rows as a :class:`~symbolink.controller.solver.TaskLevel`."""
+        return TaskLevel(self.jacobian, self.velocity, self.weights)
+
+
+def angular_mask(linkage: Linkage) -> np.ndarray:
+    """Boolean (6,): which axes of ``linkage`` are angles [rad] (the rest are lengths [m])."""
+    return np.array([axis not in LINEAR_AXES for axis in Linkage(linkage).axes])
+
+
+def _force_offset(
+    measured: np.ndarray, lo: np.ndarray, hi: np.ndarray, gain: np.ndarray
+) -> np.ndarray:
+    desired = np.minimum(np.maximum(measured, lo), hi)
+    return gain * (desired - measured)
+
+
+def force_offset(
+    measured_force: np.ndarray,
+    constraint: LinkageConstraint,
+    gain_force: np.ndarray | float,
+) -> np.ndarray:
+    """Eq. 3: ``Δy = K_F (F_desired − F_measured)`` (6,) [m] or [rad].
+
+    ``measured_force`` (6,) [N]/[N m] along the virtual joints (see the module docstring for the
+    sign); ``F_desired`` is the nearest point of each axis' force range to the measurement, so
+    Δy = 0 inside the range and on axes with an unbounded force range. ``gain_force`` K_F >= 0
+    [m/N] on linear, [rad/(N m)] on angular axes (scalar or (6,)). Axes of importance 0 get 0.
+    """
+    if not isinstance(constraint, LinkageConstraint):
+        raise ControllerInputError(
+            f"constraint must be a LinkageConstraint, got {type(constraint).__name__}"
+        )
+    measured = as_vector("measured_force", measured_force, 6)
+    gain = as_vector("gain_force", gain_force, 6)
+    if (gain < 0).any() or not np.isfinite(gain).all():
+        raise ControllerInputError(f"gain_force must be finite and >= 0, got {gain.tolist()}")
+    if not np.isfinite(measured).all():
+        raise ControllerInputError("measured_force must be finite")
+    offset = _force_offset(measured, constraint.forces[:, 0], constraint.forces[:, 1], gain)
+    return offset * constraint.weights
+
+
+@dataclass(frozen=True, eq=False)
+class ChainTask:
+    """A chain's ranges and gains, ready to be evaluated every control step.
+
+    ``gain`` K_p [1/s] (6,), ``margin`` [m]/[rad] (6,), ``gain_force`` K_F (6,) [m/N] or
+    [rad/(N m)]; ``importance`` the constraint's 0/1 weights. Build with
+    :meth:`from_constraint`.
+    """
+
+    linkage: Linkage
+    spec: RangeSpec
+    importance: np.ndarray
+    force_lo: np.ndarray
+    force_hi: np.ndarray
+    gain: np.ndarray
+    gain_force: np.ndarray
+    linear_tolerance: float = LINEAR_TOLERANCE
+    angular_tolerance: float = ANGULAR_TOLERANCE
+    force_tolerance: float = FORCE_TOLERANCE
+    # precomputed for the control loop
+    _satisfied_lo: np.ndarray = field(init=False, repr=False)
+    _satisfied_hi: np.ndarray = field(init=False, repr=False)
+    _unimportant: np.ndarray = field(init=False, repr=False)
+    _force_active: bool = field(init=False, repr=False)
+    _force_ignored: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        spec = self.spec
+        tolerance = np.where(spec.angular, self.angular_tolerance, self.linear_tolerance)
+        bounded = np.isfinite(self.force_lo) | np.isfinite(self.force_hi)
+        ignored = ~bounded | (self.gain_force <= 0) | (self.importance <= 0)
+        object.__setattr__(self, "_satisfied_lo", spec.lo - tolerance)
+        object.__setattr__(self, "_satisfied_hi", spec.hi + tolerance)
+        object.__setattr__(self, "_unimportant", self.importance <= 0)
+        object.__setattr__(self, "_force_active", not bool(ignored.all()))
+        object.__setattr__(self, "_force_ignored", ignored)
+
+    @classmethod
+    def from_constraint(
+        cls,
+        constraint: LinkageConstraint,
+        gain: np.ndarray | float = 4.0,
+        margin_linear: float = 0.01,
+        margin_angular: float = 0.05,
+        gain_force: np.ndarray | float = 0.0,
+        linear_tolerance: float = LINEAR_TOLERANCE,
+        angular_tolerance: float = ANGULAR_TOLERANCE,
+        force_tolerance: float = FORCE_TOLERANCE,
+    ) -> ChainTask:
+        """The task of ``constraint``; ``gain`` K_p [1/s], margins [m] and [rad] (Eq. 2a/2b).
+
+        ``gain_force`` K_F (Eq. 3) defaults to 0 (force ranges ignored); tolerances are those
+        of the completion test ([m], [rad], and [N] or [N m]).
+        """
+        if not isinstance(constraint, LinkageConstraint):
+            raise ControllerInputError(
+                f"constraint must be a LinkageConstraint, got {type(constraint).__name__}"
+            )
+        angular = angular_mask(constraint.linkage)
+        if margin_linear < 0 or margin_angular < 0:
+            raise ControllerInputError(
+                f"margins must be >= 0, got {margin_linear} [m] and {margin_angular} [rad]"
+            )
+        margin = np.where(angular, margin_angular, margin_linear)
+        spec = range_spec(constraint.positions[:, 0], constraint.positions[:, 1], margin, angular)
+        gain = as_vector("gain", gain, 6)
+        gain_force = as_vector("gain_force", gain_force, 6)
+        if (gain < 0).any() or not np.isfinite(gain).all():
+            raise ControllerInputError(f"gain must be finite and >= 0 [1/s], got {gain.tolist()}")
+        if (gain_force < 0).any() or not np.isfinite(gain_force).all():
+            raise ControllerInputError(
+                f"gain_force must be finite and >= 0, got {gain_force.tolist()}"
+            )
+        if min(linear_tolerance, angular_tolerance, force_tolerance) < 0:
+            raise ControllerInputError("tolerances must be >= 0")
+        return cls(
+            linkage=constraint.linkage,
+            spec=spec,
+            importance=np.array(constraint.weights, dtype=float),
+            force_lo=np.array(constraint.forces[:, 0]),
+            force_hi=np.array(constraint.forces[:, 1]),
+            gain=gain,
+            gain_force=gain_force,
+            linear_tolerance=float(linear_tolerance),
+            angular_tolerance=float(angular_tolerance),
+            force_tolerance=float(force_tolerance),
+        )
+
+    @property
+    def has_force(self) -> bool:
+        """Whether some important axis has a bounded force range and a force gain."""
+        return self._force_active
+
+    def evaluate(
+        self,
+        rotation: np.ndarray,
+        translation: np.ndarray,
+        relative_jacobian: np.ndarray,
+        measured_force: np.ndarray | None = None,
+    ) -> ChainState:
+        """The chain's state at ``R_O_T`` (3, 3), ``p_O_T`` [m] (3,) and ``J_rel`` (6, nq).
+
+        ``relative_jacobian`` maps q̇ to the twist of T relative to O expressed in O (module
+        docstring). ``measured_force`` (6,) along the virtual joints; None = no contact.
+        """
+        values, linkage_jac = linkage_values_and_jacobian(self.linkage, rotation, translation)
+        if not (
+            isinstance(relative_jacobian, np.ndarray)
+            and relative_jacobian.ndim == 2
+            and relative_jacobian.shape[0] == 6
+        ):
+            relative_jacobian = as_matrix("relative_jacobian", relative_jacobian, (6, None))
+        spec = self.spec
+        measured = spec.measure(values)
+        velocity = spec.velocity(measured, self.gain)
+        weights = spec.weight(measured)
+        satisfied = (measured >= self._satisfied_lo) & (measured <= self._satisfied_hi)
+        offset = np.zeros(6)
+        if self._force_active:
+            if measured_force is None:
+                force = offset.copy()
+            else:
+                force = as_vector("measured_force", measured_force, 6)
+                if not np.isfinite(force).all():
+                    raise ControllerInputError("measured_force must be finite")
+            raw = _force_offset(force, self.force_lo, self.force_hi, self.gain_force)
+            raw[self._force_ignored] = 0.0
+            if raw.any():
+                lower, upper = spec.lower, spec.upper
+                inside = (measured >= lower) & (measured <= upper)
+                offset = np.where(
+                    inside, np.minimum(np.maximum(measured + raw, lower), upper) - measured, 0.0
+                )
+                velocity = np.where(inside, self.gain * offset, velocity)
+                margin = spec.margin
+                ramp = np.where(
+                    margin > 0,
+                    np.abs(offset) / np.where(margin > 0, margin, 1.0),
+                    (offset != 0).astype(float),
+                )
+                weights = np.maximum(weights, np.minimum(ramp, 1.0))
+            force_ok = (force >= self.force_lo - self.force_tolerance) & (
+                force <= self.force_hi + self.force_tolerance
+            )
+            satisfied &= force_ok | self._force_ignored
+        return ChainState(
+            values=values,
+            jacobian=linkage_jac @ relative_jacobian,
+            velocity=velocity * self.importance,
+            weights=weights * self.importance,
+            satisfied=satisfied | self._unimportant,
+            offset=offset,
+        )
+
+
+def relative_pose(
+    rotation_world_object: np.ndarray,
+    position_world_object: np.ndarray,
+    rotation_world_tool: np.ndarray,
+    position_world_tool: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(R_O_T, p_O_T)`` from the world poses of O and T (rotations (3, 3), positions [m])."""
+    r_wo = as_matrix("rotation_world_object", rotation_world_object, (3, 3))
+    r_wt = as_matrix("rotation_world_tool", rotation_world_tool, (3, 3))
+    p_wo = as_vector("position_world_object", position_world_object, 3)
+    p_wt = as_vector("position_world_tool", position_world_tool, 3)
+    return r_wo.T @ r_wt, r_wo.T @ (p_wt - p_wo)
+
+
+def relative_jacobian(
+    rotation_world_object: np.ndarray,
+    position_world_object: np.ndarray,
+    jacobian_object: np.ndarray | None,
+    position_world_tool: np.ndarray,
+    jacobian_tool: np.ndarray,
+) -> np.ndarray:
+    """The Jacobian (6, nq) of T's twist relative to O, expressed in O (module docstring).
+
+    ``jacobian_tool`` and ``jacobian_object`` are ``LOCAL_WORLD_ALIGNED`` frame Jacobians
+    (rows ``[linear [m/rad]; angular [rad/rad]]``, as ``pin.getFrameJacobian`` returns them);
+    ``jacobian_object=None`` for an object that does not move with q. Positions in [m].
+    """
+    r_wo = as_matrix("rotation_world_object", rotation_world_object, (3, 3))
+    p_wo = as_vector("position_world_object", position_world_object, 3)
+    p_wt = as_vector("position_world_tool", position_world_tool, 3)
+    j_t = as_matrix("jacobian_tool", jacobian_tool, (6, None))
+    linear = j_t[:3].copy()
+    angular = j_t[3:].copy()
+    if jacobian_object is not None:
+        j_o = as_matrix("jacobian_object", jacobian_object, (6, j_t.shape[1]))
+        rx, ry, rz = p_wt - p_wo
+        skew = np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
+        linear -= j_o[:3] - skew @ j_o[3:]
+        angular -= j_o[3:]
+    return np.vstack((r_wo.T @ linear, r_wo.T @ angular))

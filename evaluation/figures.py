@@ -1,0 +1,114 @@
+"""The paper's figures 3 and 4, drawn from the controller's own functions, and the result chart.
+
+Matplotlib runs headless (Agg); every function writes one PNG and returns its path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+from symbolink.controller.joint_limits import joint_limit_velocity
+from symbolink.controller.range_control import range_velocity, range_weight
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def range_controller_figure(
+    path: Path, lo: float = -0.5, hi: float = 0.5, margin: float = 0.15, gain: float = 1.0
+) -> Path:
+    """Figure 3: desired velocity ẏ (Eq. 2a) and weight w (Eq. 2b) over y, range [lo, hi]."""
+    plt = _pyplot()
+    y = np.linspace(lo - 0.6, hi + 0.6, 801)
+    n = y.size
+    v = range_velocity(y, np.full(n, lo), np.full(n, hi), margin, gain)
+    w = range_weight(y, np.full(n, lo), np.full(n, hi), margin)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(y, v, label="desired velocity $\\dot y_p$ (Eq. 2a), $K_p = 1$ 1/s")
+    ax.plot(y, w, label="weight $w$ (Eq. 2b)")
+    ax.axvspan(lo, hi, color="tab:green", alpha=0.12, label="allowed range")
+    ax.axvspan(lo + margin, hi - margin, color="tab:green", alpha=0.18, label="dead zone")
+    ax.axhline(0.0, color="black", linewidth=0.6)
+    ax.set_xlabel("task value y")
+    ax.set_title(f"Range controller: range [{lo}, {hi}], margin m = {margin}")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def joint_limit_figure(
+    path: Path,
+    q_lower: float = -2.97,
+    q_upper: float = 2.97,
+    distance: float = 0.35,
+    max_velocity: float = 0.5,
+) -> Path:
+    """Figure 4: joint-limit avoidance velocity q̇_a (Eq. 4) over q [rad]."""
+    plt = _pyplot()
+    q = np.linspace(q_lower, q_upper, 1201)
+    v = joint_limit_velocity(
+        q, np.full(q.size, q_lower), np.full(q.size, q_upper), distance, max_velocity
+    )
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    ax.plot(q, v)
+    for edge in (q_lower + distance, q_upper - distance):
+        ax.axvline(edge, color="grey", linestyle=":", linewidth=0.8)
+    ax.axhline(0.0, color="black", linewidth=0.6)
+    ax.set_xlabel("joint position q [rad]")
+    ax.set_ylabel("$\\dot q_a$ [rad/s]")
+    ax.set_title(f"Joint-limit avoidance: d = {distance} rad, h = {max_velocity} rad/s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def results_chart(
+    path: Path,
+    results: Mapping[str, Mapping[str, int]],
+    paper: Mapping[str, Mapping[str, int]],
+    trials: int,
+    steps: tuple[str, ...],
+) -> Path:
+    """Bar chart: successes per step for both controllers, ours beside the paper's Table I."""
+    plt = _pyplot()
+    series = [
+        ("constraint-based (ours)", results["constraint"], "tab:blue", None),
+        ("constraint-based (paper)", paper["constraint"], "tab:blue", "//"),
+        ("pose-based (ours)", results["pose"], "tab:orange", None),
+        ("pose-based (paper)", paper["pose"], "tab:orange", "//"),
+    ]
+    x = np.arange(len(steps))
+    width = 0.2
+    fig, ax = plt.subplots(figsize=(7.0, 3.8))
+    for k, (label, counts, color, hatch) in enumerate(series):
+        heights = [counts[s] for s in steps]
+        ax.bar(
+            x + (k - 1.5) * width,
+            heights,
+            width,
+            label=label,
+            color=color,
+            alpha=0.45 if hatch else 0.9,
+            hatch=hatch,
+            edgecolor="black",
+            linewidth=0.4,
+        )
+    ax.set_xticks(x, steps)
+    ax.set_ylabel(f"successes (of {trials} ours / 30 paper)")
+    ax.set_title("Workspace evaluation (Table I)")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
