@@ -1,0 +1,199 @@
+"""Symbolic constraint → :class:`LinkageConstraint` ranges, by the KB's rules and sizes.
+
+Interval arithmetic with sizes (SPEC §3). On a linear axis with an extent (``height``/``z``:
+the objects' heights, ``x``: lengths, ``y``: widths), obj1 spans ``[-e1/2, e1/2]`` and obj2
+``[-e2/2, e2/2]`` around their frames, so
+
+* ``>`` by ``o``: bottom(obj1) ≥ top(obj2) + o  →  value ≥ o + e1/2 + e2/2 − tolerance;
+* ``<`` by ``o``: top(obj1) ≤ bottom(obj2) − o  →  value ≤ −(o + e1/2 + e2/2) + tolerance;
+* ``=`` relates the frames' centres: ``[o − tolerance, o + tolerance]``.
+
+Axes without an extent (``distance``, the angles): ``>`` → ``[o − tol, +inf)``, ``<`` →
+``(−inf, o + tol]``, ``=`` → ``[o − tol, o + tol]``. A missing size counts as 0 (``world`` has
+none). Force rules bound ``forces`` (same relations, no sizes); position stays free unless a
+position rule bounds it. Every axis a rule names gets weight 1; the rest are free, weight 0.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from symbolink.core import (
+    INF,
+    AxisRule,
+    ConstraintSet,
+    ConstraintSource,
+    Ignored,
+    LinkageConstraint,
+    Range,
+    Relation,
+    RuleKind,
+    SymbolicConstraint,
+    SymbolinkError,
+    Translation,
+)
+from symbolink.core.designator import NamedInstruction, Plan
+
+from .errors import TranslationError
+from .interpret import Context, interpret
+from .snapshot import KnowledgeBase, ObjectInfo, RuleTemplate
+
+
+def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
+    """The ranges of one symbolic constraint on the reference (second) object's linkage.
+
+    Raises :class:`TranslationError` when a rule's axis is not on that linkage, an offset
+    needs a size an object does not have, or the action's own rules contradict each other;
+    :class:`UnknownNameError` for an action or frame the KB does not know.
+    """
+    action = kb.action(constraint.action)
+    tool = kb.object(constraint.tool)
+    reference = kb.object(constraint.object)
+    linkage = reference.linkage
+    positions = np.tile([-INF, INF], (6, 1))
+    forces = np.tile([-INF, INF], (6, 1))
+    weights = np.zeros(6)
+    compiled: list[AxisRule] = []
+    for rule in action.rules:
+        axis = _axis_on(kb, rule.axis, linkage.axes)
+        if axis is None:
+            raise TranslationError(
+                f"{action.name!r} has a rule on axis {rule.axis!r}, which the "
+                f"{linkage.value} linkage of {reference.name!r} does not have (its axes: "
+                f"{', '.join(linkage.axes)}); relate {tool.name!r} to an object whose "
+                "linkage has that axis",
+                action=action.name,
+                axis=rule.axis,
+                linkage=linkage.value,
+            )
+        offset = _offset(rule, action.name, tool, reference)
+        i = linkage.axes.index(axis)
+        if rule.kind is RuleKind.FORCE:
+            bounds = _range(rule.relation, offset, rule.tolerance, 0.0)
+            target = forces
+        else:
+            extent = kb.axes[axis].extent if axis in kb.axes else None
+            half_sizes = (
+                None if extent is None else (_size(tool, extent) + _size(reference, extent)) / 2
+            )
+            bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
+            target = positions
+        current = Range(float(target[i, 0]), float(target[i, 1]))
+        merged = current.intersect(bounds)
+        if merged.is_empty:
+            raise TranslationError(
+                f"the rules of {action.name!r} contradict each other on axis {axis!r}: "
+                f"{current} and {bounds} do not meet for {tool.name!r} and {reference.name!r}"
+            )
+        target[i] = (merged.lo, merged.hi)
+        weights[i] = 1.0
+        compiled.append(AxisRule(axis, rule.relation, offset, rule.tolerance, rule.kind))
+    return LinkageConstraint(
+        linkage,
+        tool.name,
+        reference.name,
+        positions,
+        forces,
+        weights,
+        (ConstraintSource(constraint, tuple(compiled)),),
+        constraint.priority,
+    )
+
+
+def translate_instruction(
+    item: NamedInstruction, kb: KnowledgeBase, context: Context | None = None
+) -> LinkageConstraint | Ignored:
+    """Interpret and translate one instruction; what cannot be done is :class:`Ignored`."""
+    interpreted = interpret(item, kb, context)
+    if isinstance(interpreted, Ignored):
+        return interpreted
+    try:
+        return translate(interpreted, kb)
+    except SymbolinkError as error:
+        return Ignored(interpreted.text, error.message, span=interpreted.span)
+
+
+def translate_plan(plan: Plan, kb: KnowledgeBase, context: Context | None = None) -> Translation:
+    """Every step of ``plan`` as a :class:`ConstraintSet` (grouped per chain, checked with
+    Eq. 6, merged); instructions that cannot be completed or translated go to
+    ``Translation.ignored`` with their step's name. ``context`` defaults to the plan's
+    ``(context (tool X))``."""
+    context = context if context is not None else Context.of_plan(plan)
+    steps: list[ConstraintSet] = []
+    ignored: list[Ignored] = []
+    for step in plan.steps:
+        constraints = []
+        for item in step.instructions:
+            result = translate_instruction(item, kb, context)
+            if isinstance(result, Ignored):
+                ignored.append(dataclasses.replace(result, step=step.name))
+            else:
+                constraints.append(result)
+        steps.append(ConstraintSet.build(step.name, constraints))
+    return Translation(tuple(steps), tuple(ignored))
+
+
+# -- arithmetic ------------------------------------------------------------------------------
+def _axis_on(kb: KnowledgeBase, axis: str, axes: tuple[str, ...]) -> str | None:
+    """``axis`` if the linkage has it, else its counterpart there (``height`` → ``z``)."""
+    if axis in axes:
+        return axis
+    info = kb.axes.get(axis)
+    return next((c for c in info.counterparts if c in axes), None) if info else None
+
+
+def _range(relation: Relation, offset: float, tolerance: float, half_sizes: float | None) -> Range:
+    """The allowed interval of one rule; ``half_sizes`` = (e1 + e2) / 2 [m] on an axis with an
+    extent, None on one without."""
+    if relation is Relation.EQUAL:
+        return Range.around(offset, tolerance)
+    if half_sizes is None:
+        if relation is Relation.GREATER:
+            return Range(offset - tolerance, INF)
+        return Range(-INF, offset + tolerance)
+    if relation is Relation.GREATER:
+        return Range(offset + half_sizes - tolerance, INF)
+    return Range(-INF, -(offset + half_sizes) + tolerance)
+
+
+def _size(obj: ObjectInfo, prop: str) -> float:
+    value = obj.size(prop)
+    return 0.0 if value is None else value
+
+
+def _offset(rule: RuleTemplate, action: str, tool: ObjectInfo, reference: ObjectInfo) -> float:
+    """The rule's offset for these two objects, in the axis' unit."""
+    if rule.offset_value is not None:
+        return rule.offset_value
+    from symbolink.grammar import ExpressionError, parse_expression
+
+    objects = {"obj1": tool, "obj2": reference}
+
+    def size_of(prop: str):
+        def value(arg: str) -> float:
+            obj = objects.get(arg)
+            if obj is None:
+                raise TranslationError(f"{prop}({arg}): the argument must be obj1 or obj2")
+            size = obj.size(prop)
+            if size is None:
+                role = "first object (tool)" if arg == "obj1" else "second object"
+                raise TranslationError(
+                    f"the offset {rule.offset_expression!r} of {action!r} needs {prop}({arg}), "
+                    f"but the {role} {obj.name!r} has no {prop}; it has "
+                    + (", ".join(f"{k} = {v:g} m" for k, v in obj.sizes.items()) or "no sizes"),
+                    action=action,
+                    object=obj.name,
+                    property=prop,
+                )
+            return size
+
+        return value
+
+    functions = {prop: size_of(prop) for prop, _ in rule.functions}
+    try:
+        return parse_expression(rule.offset_expression).evaluate(functions)
+    except ExpressionError as error:
+        raise TranslationError(
+            f"cannot evaluate the offset of {action!r}: {error.message}"
+        ) from None
