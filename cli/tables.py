@@ -14,19 +14,25 @@ def _axis_sources(chain: LinkageConstraint, axis: str) -> str:
 
 
 def format_chain(chain: LinkageConstraint, indent: str = "    ") -> list[str]:
+    """The weighted axes of one chain as rows; the free axes named on one line."""
     header = f"{indent}chain {chain.tool} -> {chain.object}  [{chain.linkage.value}]"
     if chain.priority:
         header += f"  priority {chain.priority}"
-    lines = [header, f"{indent}  {'axis':<9} {'position':<22} {'force':<18} {'w':<2} sources"]
+    lines = [header, f"{indent}  {'axis':<9} {'position':<22} {'force':<18} sources"]
+    free = []
     for i, axis in enumerate(chain.axes):
+        if not chain.weights[i]:
+            free.append(axis)
+            continue
         position = chain.position_range(i)
         force = chain.force_range(i)
         force_text = "-" if force.is_unbounded else str(force)
-        position_text = "free" if position.is_unbounded else str(position)
+        position_text = "any" if position.is_unbounded else str(position)
         lines.append(
-            f"{indent}  {axis:<9} {position_text:<22} {force_text:<18} "
-            f"{int(chain.weights[i]):<2} {_axis_sources(chain, axis)}"
+            f"{indent}  {axis:<9} {position_text:<22} {force_text:<18} {_axis_sources(chain, axis)}"
         )
+    if free:
+        lines.append(f"{indent}  free (null space): {', '.join(free)}")
     return lines
 
 

@@ -112,3 +112,55 @@ def results_chart(
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def trajectory_figure(path: Path, translation, report) -> Path:
+    """Every weighted axis of every step over time, with its allowed band (``symbolink run``).
+
+    One row per step, one panel per weighted chain axis; needs a report recorded with
+    ``ExecutionOptions(record_every=...)``.
+    """
+    from symbolink.core import LINEAR_AXES
+
+    plt = _pyplot()
+    panels = []
+    for step_set, step in zip(translation.steps, report.steps, strict=False):
+        if step.trajectory is None:
+            continue
+        rows = []
+        for k, chain in enumerate(step_set.chains):
+            if k >= len(step.trajectory.values):
+                break
+            for i, axis in enumerate(chain.axes):
+                if chain.weights[i]:
+                    rows.append((chain, k, i, axis))
+        panels.append((step, rows))
+    if not panels:
+        raise ValueError("the report has no recorded trajectory")
+    columns = max(1, max(len(rows) for _, rows in panels))
+    fig, axes = plt.subplots(
+        len(panels), columns, figsize=(2.6 * columns, 2.0 * len(panels)), squeeze=False
+    )
+    for r, (step, rows) in enumerate(panels):
+        t = step.trajectory.times
+        for c in range(columns):
+            ax = axes[r][c]
+            if c >= len(rows):
+                ax.axis("off")
+                continue
+            chain, k, i, axis = rows[c]
+            values = step.trajectory.values[k][:, i]
+            rng = chain.position_range(i)
+            lo = rng.lo if np.isfinite(rng.lo) else min(values.min(), rng.hi) - 0.1
+            hi = rng.hi if np.isfinite(rng.hi) else max(values.max(), rng.lo) + 0.1
+            ax.axhspan(lo, hi, color="tab:green", alpha=0.2)
+            ax.plot(t, values, color="tab:blue", linewidth=1.0)
+            unit = "m" if axis in LINEAR_AXES else "rad"
+            ax.set_title(f"{step.name}: {chain.object} {axis} [{unit}]", fontsize=7)
+            ax.tick_params(labelsize=6)
+            if r == len(panels) - 1:
+                ax.set_xlabel("t [s]", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,100 @@
+"""``symbolink run PLAN``: execute a plan on the simulated robot and report every step."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .common import (
+    add_execution_options,
+    add_json_option,
+    bundled_plan,
+    load_robot_and_scene,
+    print_json,
+    translate_file,
+)
+from .main import EXIT_FAILED, EXIT_OK
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "run",
+        help="execute a plan on the simulated robot",
+        description="Translate PLAN and execute its steps in sequence on the simulated robot. "
+        "Prints per step: reached or not, time, every weighted axis against its range, and the "
+        "move/keep monitoring hints. Exit 0 when every step is reached, 1 otherwise, 2 on bad "
+        "input.",
+    )
+    parser.add_argument(
+        "plan", type=Path, nargs="?", default=None, help="plan file (default: the pancake plan)"
+    )
+    add_execution_options(parser)
+    add_json_option(parser)
+    parser.add_argument(
+        "--plot", type=Path, default=None, metavar="FILE.png", help="draw every axis over time"
+    )
+    parser.add_argument(
+        "--timeout", type=float, default=60.0, metavar="S", help="simulated seconds per step"
+    )
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from symbolink.controller import ExecutionOptions, execute
+
+    translation = translate_file(args.plan or bundled_plan(), args)
+    robot, scene = load_robot_and_scene(args)
+    options = ExecutionOptions(step_timeout=args.timeout, record_every=0.02 if args.plot else None)
+    report = execute(translation.steps, robot, scene, options)
+    if args.plot:
+        from symbolink.evaluation.figures import trajectory_figure
+
+        trajectory_figure(args.plot, translation, report)
+    if args.json:
+        wire = report.to_wire()
+        wire["ignored"] = [i.to_wire() for i in translation.ignored]
+        print_json(wire)
+    else:
+        sys.stdout.write(format_report(report, translation))
+        if args.plot:
+            print(f"plot: {args.plot}")
+    return EXIT_OK if report.reached else EXIT_FAILED
+
+
+def _value(axis: str, value: float) -> str:
+    from symbolink.core import LINEAR_AXES
+
+    unit = "m" if axis in LINEAR_AXES else "rad"
+    return f"{value:+.4f} {unit}" if math.isfinite(value) else "nan"
+
+
+def format_report(report, translation) -> str:
+    lines = [f"robot {report.robot}, scene {report.scene}, dt {report.dt} s"]
+    for step in report.steps:
+        status = "reached" if step.reached else f"NOT reached ({step.reason.value})"
+        lines.append(f"step {step.name}: {status} after {step.time:.2f} s")
+        for chain in step.chains:
+            lines.append(f"  {chain.tool} -> {chain.object} [{chain.linkage}]")
+            for axis in chain.axes:
+                mark = "ok" if axis.satisfied else "OUT"
+                text = f"    {axis.axis:<9} {_value(axis.axis, axis.value):>14}  in {axis.range}"
+                if axis.force_range is not None:
+                    text += f"  force {axis.force:+.2f} in {axis.force_range}"
+                lines.append(f"{text}  {mark}")
+        for conflict in step.conflicts:
+            lines.append(f"  conflict: {conflict}")
+        for finding in step.rank_conflicts:
+            lines.append(
+                f"  rank test: {finding.first} and {finding.second} conflict in "
+                f"{finding.conflict_fraction:.0%} of {finding.samples} samples"
+            )
+        for event in step.events:
+            lines.append(f"  {event.kind} at {event.time:.2f} s: {event.message}")
+    if translation.ignored:
+        lines.append("ignored instructions:")
+        lines += [f"  {i.text.strip()[:70]}: {i.reason}" for i in translation.ignored]
+    reached = sum(s.reached for s in report.steps)
+    lines.append(f"{reached} of {len(report.steps)} steps reached")
+    return "\n".join(lines) + "\n"

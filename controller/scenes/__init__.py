@@ -1,0 +1,1 @@
+"""Scenes shipped with symbolink (JSON, docs/scene.md)."""

@@ -1,0 +1,1 @@
+"""Example plans, bundled with the package (the pancake task of SPEC §8)."""
