@@ -58,7 +58,9 @@ def run(name: str) -> tuple[str, dict | None, str]:
 
 
 def main(argv: list[str]) -> int:
-    names = argv or sorted(p.stem for p in BENCH.glob("*.py") if p.stem not in SKIP)
+    names = argv or sorted(
+        p.stem for p in BENCH.glob("*.py") if p.stem not in SKIP and not p.stem.startswith("_")
+    )
     parts = [
         "# Benchmarks",
         "",

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from .constraints import AxisConflict, LinkageConstraint
 from .designator import NO_SPAN, Span
 from .errors import UnknownNameError
+from .linkage import Linkage
 
 
 @dataclass(frozen=True)
@@ -16,7 +17,8 @@ class ConstraintSet:
 
     * ``constraints``: one :class:`LinkageConstraint` per symbolic constraint, unmerged (the
       controller monitors move/keep on these).
-    * ``chains``: the merged constraints, one per (tool, object, priority) — what is executed.
+    * ``chains``: the merged constraints, one per (tool, object, linkage, priority) — what is
+      executed.
     * ``conflicts``: Eq. 6 failures between constraints of the same chain and priority. A step
       with conflicts is incompatible; its conflicting chain is left unmerged (never silently
       merged) and must not be executed.
@@ -33,11 +35,12 @@ class ConstraintSet:
 
     @classmethod
     def build(cls, name: str, constraints: Iterable[LinkageConstraint]) -> ConstraintSet:
-        """Group by chain and priority, check Eq. 6 pairwise, merge what is compatible."""
+        """Group by chain (tool, object, linkage) and priority, check Eq. 6 pairwise, merge what
+        is compatible."""
         constraints = tuple(constraints)
-        groups: dict[tuple[str, str, int], list[LinkageConstraint]] = {}
+        groups: dict[tuple[str, str, Linkage, int], list[LinkageConstraint]] = {}
         for c in constraints:
-            groups.setdefault((c.tool, c.object, c.priority), []).append(c)
+            groups.setdefault((c.tool, c.object, c.linkage, c.priority), []).append(c)
         chains: list[LinkageConstraint] = []
         conflicts: list[AxisConflict] = []
         for members in groups.values():

@@ -230,7 +230,9 @@ class LinkageConstraint:
         """
         if self.chain != other.chain or self.linkage is not other.linkage:
             raise ConstraintError(
-                f"cannot merge constraints on different chains {self.chain} and {other.chain}"
+                "cannot merge constraints on different chains: "
+                f"{self.tool}->{self.object} ({self.linkage.value}) and "
+                f"{other.tool}->{other.object} ({other.linkage.value})"
             )
         conflicts = self.conflicts_with(other)
         if conflicts:

@@ -1,8 +1,7 @@
-"""Eq. 1 validation, Eq. 6 compatibility and the merge (SPEC §7, with the OR-of-importance erratum)."""
+"""Eq. 1 validation, Eq. 6 compatibility and the merge (SPEC §7; OR of importance, see errata)."""
 
 import numpy as np
 import pytest
-
 from symbolink.core import (
     INF,
     AxisRule,
@@ -118,3 +117,22 @@ def test_constraint_set_merges_per_chain_and_reports_conflicts_without_merging()
     wire = bad.to_wire()
     assert wire["compatible"] is False
     assert wire["conflicts"][0]["axis"] == "height"
+
+
+def test_same_frames_on_two_linkages_are_two_chains_not_a_crash():
+    cyl = constraint({"height": (0.0, 1.0)}, name="cyl")
+    positions = np.tile([-INF, INF], (6, 1))
+    positions[2] = (0.0, 0.5)  # z
+    cart = LinkageConstraint(
+        Linkage.CARTESIAN,
+        "spatula",
+        "oven",
+        positions,
+        np.tile([-INF, INF], (6, 1)),
+        np.eye(6)[2],
+    )
+    step = ConstraintSet.build("s", [cyl, cart])
+    assert step.compatible
+    assert sorted(c.linkage.value for c in step.chains) == ["cartesian", "cylindrical"]
+    with pytest.raises(ConstraintError, match=r"\(cylindrical\) and .*\(cartesian\)"):
+        cyl.merged_with(cart)

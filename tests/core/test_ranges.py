@@ -1,7 +1,6 @@
 import math
 
 import pytest
-
 from symbolink.core import INF, ConstraintError, Range
 
 

@@ -1,0 +1,115 @@
+"""The evaluation protocol end to end on a few trials (SPEC §9, issue: Table I)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+from symbolink.cli.main import main
+from symbolink.controller import ExecutionOptions, Pose, start_configuration
+from symbolink.controller.executor import execute_step
+from symbolink.evaluation.baseline import relative_values
+from symbolink.evaluation.protocol import (
+    PAPER_BOX,
+    PAPER_RESULTS,
+    RELEASED_BOX,
+    Box,
+    EvaluationError,
+    parse_box,
+)
+from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
+
+
+def test_nominal_pose_reaches_all_four_steps(pancake_translation, robot, scene):
+    q = start_configuration(robot, scene)
+    for index, step in enumerate(pancake_translation.steps):
+        report = execute_step(step, robot, scene, q, ExecutionOptions(), index)
+        assert report.reached, f"{step.name} not reached at the nominal pose"
+        q = report.q_end
+
+
+@pytest.mark.parametrize("box", [PAPER_BOX, RELEASED_BOX], ids=["paper", "released"])
+def test_every_corner_of_both_boxes_reaches_all_steps(box, pancake_translation, robot, scene):
+    nominal = scene.object_pose("oven")
+    half = np.asarray(box.size) / 2
+    options = ExecutionOptions(rank_samples=0)
+    for signs in itertools.product((-1, 1), repeat=3):
+        offset = np.asarray(box.offset) + half * signs
+        moved = scene.with_object_pose(
+            "oven", Pose.of(nominal.rotation, nominal.translation + offset)
+        )
+        q = start_configuration(robot, moved)
+        for index, step in enumerate(pancake_translation.steps):
+            report = execute_step(step, robot, moved, q, options, index)
+            assert report.reached, f"{step.name} not reached with the oven moved by {offset}"
+            q = report.q_end
+
+
+def test_small_evaluation_records_targets_and_is_deterministic(pancake_translation, robot, scene):
+    config = EvaluationConfig(trials=3, seed=7)
+    first = run_evaluation(pancake_translation, robot, scene, config)
+    again = run_evaluation(pancake_translation, robot, scene, config)
+    assert first.to_wire()["results"] == again.to_wire()["results"]
+    assert [t.offset for t in first.trials] == [t.offset for t in again.trials]
+    # The pose-based targets are what the constraint-based run reached at the nominal pose.
+    q = start_configuration(robot, scene)
+    for index, step in enumerate(pancake_translation.steps):
+        q = execute_step(step, robot, scene, q, ExecutionOptions(), index).q_end
+        measured = relative_values(q, robot, scene, first.linkage, first.tool, "oven")
+        np.testing.assert_allclose(first.pose_targets[step.name], measured, atol=1e-5)
+    # Every trial's oven is inside the box.
+    for trial in first.trials:
+        assert np.all(np.abs(trial.offset) <= np.asarray(PAPER_BOX.size) / 2)
+
+
+def test_parallel_jobs_give_the_same_table(pancake_translation, robot, scene):
+    serial = run_evaluation(pancake_translation, robot, scene, EvaluationConfig(trials=4, seed=3))
+    parallel = run_evaluation(
+        pancake_translation, robot, scene, EvaluationConfig(trials=4, seed=3, jobs=2)
+    )
+    assert serial.to_wire()["per_trial"] == parallel.to_wire()["per_trial"]
+
+
+def test_cli_writes_the_documented_json(tmp_path, capsys):
+    out = tmp_path / "table.json"
+    plot = tmp_path / "table.png"
+    argv = ["evaluate", "--trials", "2", "--seed", "5", "--no-progress"]
+    assert main([*argv, "--json", str(out), "--plot", str(plot)]) == 0
+    text = capsys.readouterr().out
+    assert "constraint-based (paper)" in text and "115" in text and "56" in text
+    data = json.loads(out.read_text())
+    assert data["trials"] == 2 and data["seed"] == 5
+    assert data["box"] == [0.3, 0.3, 0.4]
+    keys = {"approach", "under", "lift", "flip", "total"}
+    assert set(data["results"]["constraint"]) == keys
+    assert set(data["results"]["pose"]) == keys
+    assert data["paper"] == PAPER_RESULTS
+    c = data["results"]["constraint"]
+    assert c["total"] == sum(c[k] for k in ("approach", "under", "lift", "flip"))
+    assert plot.stat().st_size > 10_000
+
+
+def test_boxes_parse_and_bad_boxes_are_refused():
+    assert parse_box("paper") == PAPER_BOX
+    assert parse_box("released") == RELEASED_BOX
+    assert parse_box("0.4,0.4,0.3@0.1,0,0.15") == RELEASED_BOX
+    assert parse_box("1,2,3") == Box((1.0, 2.0, 3.0))
+    with pytest.raises(EvaluationError, match="expected 'paper'"):
+        parse_box("0.3x0.3")
+    with pytest.raises(EvaluationError, match=">= 0"):
+        parse_box("-1,1,1")
+
+
+def test_bad_box_on_the_command_line_exits_2(capsys):
+    assert main(["evaluate", "--box", "big", "--no-progress"]) == 2
+    assert "expected 'paper'" in capsys.readouterr().err
+
+
+def test_samples_are_uniform_in_the_released_box():
+    offsets = RELEASED_BOX.sample(2000, seed=1)
+    low = np.asarray(RELEASED_BOX.offset) - np.asarray(RELEASED_BOX.size) / 2
+    high = np.asarray(RELEASED_BOX.offset) + np.asarray(RELEASED_BOX.size) / 2
+    assert np.all(offsets >= low) and np.all(offsets <= high)
+    np.testing.assert_allclose(offsets.mean(axis=0), RELEASED_BOX.offset, atol=0.02)
