@@ -1,0 +1,286 @@
+"""The executor: convergence, timeouts, priorities, rank test, reports, other robots."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from symbolink.controller import (
+    ControllerError,
+    ExecutionOptions,
+    FailureReason,
+    Pose,
+    SceneError,
+    StepController,
+    execute,
+    load_panda,
+)
+from symbolink.core import ConstraintSet, Linkage, Mode, Translation
+
+CYL = Linkage.CYLINDRICAL
+CART = Linkage.CARTESIAN
+INF = math.inf
+
+
+def _blade_in(robot, scene, q, obj):
+    """The blade's pose in object ``obj``'s frame, from forward kinematics (not the controller)."""
+    rotation_base, position_base = robot.frame_pose(q, "spatula.blade")
+    rotation_world, position_world = scene.base.compose((rotation_base, position_base))
+    rotation_object, position_object = scene.object_pose(obj)
+    return (
+        rotation_object.T @ rotation_world,
+        rotation_object.T @ (position_world - position_object),
+    )
+
+
+def test_convergence_from_random_starts(make_chain, robot, scene):
+    """A box in front of the oven, blade horizontal: reached from random configurations."""
+    box = make_chain(CART, "oven", {"x": (-0.25, -0.2), "y": (-0.05, 0.05), "z": (0.15, 0.2)})
+    level = make_chain(CART, "world", {"roll": (-0.05, 0.05), "yaw": (-0.05, 0.05)})
+    step = ConstraintSet.build("box", [box, level])
+    rng = np.random.default_rng(11)
+    reached = 0
+    for _ in range(8):
+        q0 = rng.uniform(robot.q_lower * 0.6, robot.q_upper * 0.6)
+        report = execute([step], robot, scene, ExecutionOptions(step_timeout=10.0), q_start=q0)
+        result = report.steps[0]
+        if not result.reached:
+            continue
+        reached += 1
+        rotation, position = _blade_in(robot, scene, report.q_final, "oven")
+        assert -0.25 - 0.015 <= position[0] <= -0.2 + 0.015
+        assert -0.05 - 0.015 <= position[1] <= 0.05 + 0.015
+        assert 0.15 - 0.015 <= position[2] <= 0.2 + 0.015
+        # horizontal blade: its normal (z) is vertical, within the angular tolerance
+        assert abs(rotation[2, 2]) >= math.cos(0.05 * math.sqrt(2) + 0.1)
+        assert all(axis.satisfied for chain in result.chains for axis in chain.axes)
+    assert reached >= 7
+
+
+def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, scene):
+    report = execute(make_pancake_steps(), robot, scene)
+    assert [s.name for s in report.steps] == ["approach", "under", "lift", "flip"]
+    assert report.reached, [(s.name, s.reason) for s in report.steps]
+    _, over_oven = _blade_in(robot, scene, report.q_final, "oven")
+    assert over_oven[2] > 0.15 - 0.015  # keep over: height > 0.15 above the oven's centre
+    assert np.hypot(over_oven[0], over_oven[1]) < 0.15 + 0.015
+    rotation, _ = _blade_in(robot, scene, report.q_final, "world")
+    # flipped: the blade's face normal turned 0.6π about its pointing axis
+    assert rotation[2, 2] == pytest.approx(math.cos(0.6 * math.pi), abs=0.15)
+
+
+def test_moved_oven_is_still_handled(make_pancake_steps, robot, scene):
+    position = scene.object_pose("oven").translation + np.array([0.1, 0.1, -0.15])
+    moved = scene.with_object_pose("oven", Pose.from_rpy(position, [0, 0, 0.4]))
+    report = execute(make_pancake_steps(), robot, moved)
+    assert report.reached, [(s.name, s.reason) for s in report.steps]
+
+
+def test_an_unreachable_step_ends_in_a_timeout(make_chain, robot, scene):
+    far = make_chain(CYL, "oven", {"distance": (5.0, 6.0)})
+    reachable = make_chain(CYL, "world", {"height": (0.2, 0.3)})
+    options = ExecutionOptions(step_timeout=0.5)
+    report = execute(
+        [ConstraintSet.build("far", [far]), ConstraintSet.build("up", [reachable])],
+        robot,
+        scene,
+        options,
+    )
+    first, second = report.steps
+    assert not first.reached and first.reason is FailureReason.TIMEOUT
+    assert first.time == pytest.approx(0.5)
+    assert first.cycles == 100
+    (distance,) = first.chains[0].axes
+    assert distance.axis == "distance" and not distance.satisfied and distance.value < 5.0
+    # the next step starts where the robot is
+    np.testing.assert_array_equal(second.q_start, first.q_end)
+    assert second.reached
+    assert not report.reached
+    assert first.to_wire()["reason"] == "timeout"
+
+
+def test_an_incompatible_step_is_not_executed(make_chain, robot, scene):
+    low = make_chain(CYL, "world", {"height": (0.0, 0.1)}, action="keep low")
+    high = make_chain(CYL, "world", {"height": (0.3, 0.4)}, action="lift")
+    bad = ConstraintSet.build("bad", [low, high])
+    assert not bad.compatible
+    ok = ConstraintSet.build("ok", [high])
+    report = execute([bad, ok], robot, scene)
+    first, second = report.steps
+    assert not first.reached and first.reason is FailureReason.INCOMPATIBLE
+    assert first.cycles == 0 and first.conflicts
+    np.testing.assert_array_equal(first.q_end, first.q_start)
+    assert first.to_wire()["conflicts"][0]["axis"] == "height"
+    assert second.reached
+    with pytest.raises(ControllerError, match="incompatible"):
+        StepController(bad, robot, scene)
+
+
+def test_higher_priority_is_unaffected_by_a_lower_one(make_chain, robot, scene):
+    """Level 1 wants the blade high, level 0 low: level 0 wins and holds once reached."""
+    low = make_chain(CYL, "world", {"height": (0.05, 0.08)}, priority=0, mode=Mode.KEEP)
+    high = make_chain(CYL, "oven", {"height": (0.40, 0.45)}, priority=1)
+    options = ExecutionOptions(step_timeout=4.0, record_every=0.0)
+    step = ConstraintSet.build("conflict", [high, low])
+    assert step.compatible  # different objects: Eq. 6 does not see the conflict
+    result = execute([step], robot, scene, options).steps[0]
+    assert not result.reached and result.reason is FailureReason.TIMEOUT
+    level0 = next(c for c in result.chains if c.priority == 0)
+    level1 = next(c for c in result.chains if c.priority == 1)
+    assert level0.satisfied and not level1.satisfied
+    # once level 0 held it holds for the rest of the step, although level 1 pulls upwards
+    trajectory = result.trajectory
+    index0 = next(i for i, c in enumerate(result.chains) if c.priority == 0)
+    heights = trajectory.values[index0][:, 2]
+    first = np.argmax((heights >= 0.05 - 0.015) & (heights <= 0.08 + 0.015))
+    assert first < len(heights) // 2
+    assert np.all((heights[first:] >= 0.05 - 0.015) & (heights[first:] <= 0.08 + 0.015))
+    # with equal priority the two would compromise and neither would hold (checked by hand);
+    # level 0 alone is of course reachable
+    alone = execute([ConstraintSet.build("alone", [low])], robot, scene, options).steps[0]
+    assert alone.reached
+
+
+def test_lower_priority_is_used_where_it_does_not_conflict(make_chain, robot, scene):
+    level0 = make_chain(CYL, "world", {"height": (0.15, 0.2)}, priority=0)
+    level1 = make_chain(CYL, "oven", {"distance": (0.05, 0.1)}, priority=1)
+    result = execute([ConstraintSet.build("both", [level0, level1])], robot, scene).steps[0]
+    assert result.reached
+
+
+def test_rank_test_finds_two_chains_on_the_same_direction(make_chain, robot, scene):
+    lift = make_chain(CYL, "world", {"height": (0.2, INF)}, action="lift")
+    over = make_chain(CYL, "oven", {"height": (0.15, INF), "distance": (0, 0.15)}, action="over")
+    step = ConstraintSet.build("lift", [lift, over])
+    result = execute([step], robot, scene).steps[0]
+    (finding,) = result.rank_findings
+    assert finding.conflict and finding.conflict_fraction == 1.0
+    assert result.rank_conflicts == (finding,)
+    assert "'lift'" in finding.first and "'over'" in finding.second
+    assert result.to_wire()["rank_test"][0]["conflict"] is True
+
+
+def test_rank_test_passes_independent_chains(make_chain, robot, scene):
+    point = make_chain(CYL, "oven", {"pitch": (-0.2, 0.2)})
+    level = make_chain(CYL, "world", {"roll": (-0.05, 0.05), "yaw": (-0.05, 0.05)})
+    near = make_chain(CYL, "pancake", {"height": (0.0, 0.01), "distance": (0.10, 0.12)})
+    result = execute([ConstraintSet.build("approach", [point, level, near])], robot, scene)
+    findings = result.steps[0].rank_findings
+    assert len(findings) == 3
+    assert not any(f.conflict for f in findings)
+    # a single object: no rank test at all
+    single = execute([ConstraintSet.build("one", [near])], robot, scene)
+    assert single.steps[0].rank_findings == ()
+
+
+def test_fast_path_matches_the_reference_functions(make_pancake_steps, robot, scene):
+    rng = np.random.default_rng(5)
+    for step in make_pancake_steps():
+        fast = StepController(step, robot, scene)
+        reference = StepController(step, robot, scene, fast=False)
+        for _ in range(40):
+            q = rng.uniform(robot.q_lower, robot.q_upper)
+            q[rng.random(robot.nq) < 0.2] = robot.q_upper[0] * 0.99  # some joints near limits
+            q = np.clip(q, robot.q_lower, robot.q_upper)
+            np.testing.assert_allclose(fast.command(q), reference.command(q), rtol=1e-6, atol=1e-6)
+            for a, b in zip(fast.states, reference.states, strict=True):
+                for field in a._fields:
+                    np.testing.assert_allclose(getattr(a, field), getattr(b, field), atol=1e-12)
+            assert fast.complete == reference.complete
+
+
+def test_execution_is_deterministic(make_pancake_steps, robot, scene):
+    first = execute(make_pancake_steps(), robot, scene)
+    second = execute(make_pancake_steps(), robot, scene)
+    np.testing.assert_array_equal(first.q_final, second.q_final)
+    assert [s.cycles for s in first.steps] == [s.cycles for s in second.steps]
+    assert first.to_wire() == second.to_wire()
+
+
+def test_report_is_json_with_a_trajectory(make_pancake_steps, robot, scene):
+    options = ExecutionOptions(record_every=0.05)
+    report = execute(Translation(tuple(make_pancake_steps())), robot, scene, options)
+    wire = report.to_wire()
+    text = json.dumps(wire, allow_nan=False)
+    assert '"reached": true' in text
+    step = wire["steps"][0]
+    assert step["name"] == "approach" and step["time"] > 0
+    trajectory = step["trajectory"]
+    assert len(trajectory["times"]) == len(trajectory["q"]) >= 2
+    assert trajectory["times"][1] == pytest.approx(0.05)
+    assert len(trajectory["chains"]) == len(step["chains"])
+    axes = {a["axis"]: a for c in step["chains"] for a in c["axes"]}
+    assert axes["pitch"]["range"] == [-0.2, 0.2]
+    assert set(axes) == {"pitch", "roll", "yaw", "height", "distance"}
+    assert len(wire["q_final"]) == 7
+    assert report.step("lift").reached
+    with pytest.raises(Exception, match="unknown step"):
+        report.step("jump")
+
+
+def test_unbounded_range_ends_are_null_on_the_wire(make_chain, robot, scene):
+    lift = make_chain(CYL, "world", {"height": (0.2, INF)})
+    wire = execute([ConstraintSet.build("lift", [lift])], robot, scene).to_wire()
+    assert wire["steps"][0]["chains"][0]["axes"][0]["range"] == [0.2, None]
+
+
+def test_panda_runs_a_step(make_chain, scene):
+    panda = load_panda()
+    q_start = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    panda_scene = scene.with_robot(
+        base=Pose.from_rpy([0.0, -0.2, 0.75], [0, 0, 0]),
+        q_start=q_start,
+        tool_frames={"spatula.blade": "panda_hand_tcp"},
+    )
+    over = make_chain(CYL, "oven", {"distance": (0.0, 0.1), "height": (0.2, 0.25)})
+    report = execute([ConstraintSet.build("over", [over])], panda, panda_scene)
+    step = report.steps[0]
+    assert step.reached, step.chains
+    assert np.all(report.q_final >= panda.q_lower) and np.all(report.q_final <= panda.q_upper)
+    rotation, position = panda.frame_pose(report.q_final, "panda_hand_tcp")
+    world = panda_scene.base.compose((rotation, position)).translation
+    oven = panda_scene.object_pose("oven").translation
+    assert np.hypot(*(world - oven)[:2]) <= 0.1 + 0.015
+    assert 0.2 - 0.015 <= (world - oven)[2] <= 0.25 + 0.015
+
+
+def test_unknown_tool_frame_is_a_scene_error(make_chain, robot, scene):
+    spoon = make_chain(CYL, "oven", {"height": (0.1, 0.2)}, tool="spoon")
+    with pytest.raises(SceneError, match="spoon"):
+        execute([ConstraintSet.build("s", [spoon])], robot, scene)
+    shelf = make_chain(CYL, "shelf", {"height": (0.1, 0.2)})
+    with pytest.raises(SceneError, match="shelf"):
+        execute([ConstraintSet.build("s", [shelf])], robot, scene)
+
+
+def test_bad_inputs(make_chain, robot, scene):
+    step = ConstraintSet.build("s", [make_chain(CYL, "oven", {"height": (0.1, 0.2)})])
+    with pytest.raises(ControllerError, match="outside the joint limits"):
+        execute([step], robot, scene, q_start=robot.q_upper + 0.1)
+    with pytest.raises(ControllerError, match="7 joints"):
+        execute([step], robot, scene, q_start=[0.0, 0.0])
+    with pytest.raises(ControllerError, match="ConstraintSet"):
+        execute(["approach"], robot, scene)
+    for bad in (dict(dt=0.0), dict(step_timeout=-1.0), dict(gain=float("nan"))):
+        with pytest.raises(ControllerError, match=next(iter(bad))):
+            ExecutionOptions(**bad)
+    with pytest.raises(ControllerError, match="record_every"):
+        ExecutionOptions(record_every=-0.1)
+
+
+def test_empty_step_is_complete_at_once(robot, scene):
+    report = execute([ConstraintSet.build("nothing", [])], robot, scene)
+    assert report.steps[0].reached and report.steps[0].cycles == 0
+
+
+def test_step_controller_checks_its_configuration(make_chain, robot, scene):
+    step = ConstraintSet.build("s", [make_chain(CYL, "oven", {"height": (0.1, 0.2)})])
+    controller = StepController(step, robot, scene)
+    with pytest.raises(ControllerError, match="7 joint values"):
+        controller.command(np.zeros(3))
+    with pytest.raises(ControllerError, match="NaN"):
+        controller.command(np.full(7, np.nan))
+    qdot = controller.command([0.0, 0.3, 0.0, -1.2, 0.0, 0.6, 0.0])  # a list is converted
+    assert qdot.shape == (7,) and np.isfinite(qdot).all()
