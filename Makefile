@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: translate test lint format bench clean
+.PHONY: translate test lint format bench figures evaluate clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,22 @@ format: $(STAMP)
 ## Run every bench/NAME.py and collect their last-line JSON into docs/benchmarks.md.
 bench: $(STAMP)
 	$(BIN)/python bench/collect.py
+
+## Table I on the paper's box (30 trials, both controllers, beside the paper's numbers).
+evaluate: $(STAMP)
+	$(BIN)/symbolink evaluate --jobs 0
+
+## Regenerate every figure in docs/figures/ and the evaluation results in docs/results/.
+figures: $(STAMP)
+	mkdir -p docs/figures docs/results
+	$(BIN)/symbolink figures docs/figures
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box paper \
+		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box released \
+		--json docs/results/table1_released_box.json --plot docs/figures/table1_released_box.png
+	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
+	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
+	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

@@ -15,7 +15,7 @@ from symbolink.core import SymbolinkError
 
 #: Subcommand modules under ``symbolink.cli``; each defines ``register(subparsers)`` which adds
 #: its parser and sets ``func`` (``args -> int`` exit code) as the parser's default.
-SUBCOMMANDS = ("translate", "kb", "run", "evaluate", "serve")
+SUBCOMMANDS = ("translate", "kb", "run", "evaluate", "instances", "figures", "serve")
 
 EXIT_OK = 0
 EXIT_FAILED = 1

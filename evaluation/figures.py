@@ -39,7 +39,7 @@ def range_controller_figure(
     ax.axhline(0.0, color="black", linewidth=0.6)
     ax.set_xlabel("task value y")
     ax.set_title(f"Range controller: range [{lo}, {hi}], margin m = {margin}")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -66,7 +66,7 @@ def joint_limit_figure(
     ax.axhline(0.0, color="black", linewidth=0.6)
     ax.set_xlabel("joint position q [rad]")
     ax.set_ylabel("$\\dot q_a$ [rad/s]")
-    ax.set_title(f"Joint-limit avoidance: d = {distance} rad, h = {max_velocity} rad/s")
+    ax.set_title(f"Joint-limit avoidance: d = {distance:.3g} rad, h = {max_velocity:.3g} rad/s")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -162,5 +162,78 @@ def trajectory_figure(path: Path, translation, report) -> Path:
                 ax.set_xlabel("t [s]", fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _draw_cylinder(ax, centre: np.ndarray, radius: float, height: float, color: str) -> None:
+    theta = np.linspace(0, 2 * np.pi, 48)
+    for z in (centre[2] - height / 2, centre[2] + height / 2):
+        ax.plot(
+            centre[0] + radius * np.cos(theta), centre[1] + radius * np.sin(theta), z, color=color
+        )
+    for t in theta[::8]:
+        x, y = centre[0] + radius * np.cos(t), centre[1] + radius * np.sin(t)
+        ax.plot(
+            [x, x], [y, y], [centre[2] - height / 2, centre[2] + height / 2], color=color, lw=0.5
+        )
+
+
+def _draw_spatula(ax, instance, color: str, alpha: float) -> None:
+    """The blade as a 0.10 × 0.08 m rectangle in the tool's x-y plane, the handle behind it."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    r, p = instance.rotation, instance.position
+    corners = [
+        p + r @ np.array([x, y, 0.0])
+        for x, y in ((-0.05, -0.04), (0.05, -0.04), (0.05, 0.04), (-0.05, 0.04))
+    ]
+    ax.add_collection3d(
+        Poly3DCollection([corners], facecolor=color, edgecolor="black", linewidths=0.3, alpha=alpha)
+    )
+    handle = np.array([p + r @ np.array([-0.05, 0, 0]), p + r @ np.array([-0.30, 0, 0])])
+    ax.plot(handle[:, 0], handle[:, 1], handle[:, 2], color=color, alpha=alpha, lw=1.0)
+
+
+def instances_figure(path: Path, scene, groups, title: str) -> Path:
+    """Draw instance groups around the scene's round objects.
+
+    ``groups``: sequence of ``(label, instances, color)``; unreachable instances are drawn
+    hatched-light (alpha 0.25), reachable ones solid.
+    """
+    plt = _pyplot()
+    fig = plt.figure(figsize=(6.4, 5.6))
+    ax = fig.add_subplot(projection="3d")
+    for name, obj in scene.objects.items():
+        shape = getattr(obj, "shape", None)
+        if shape is None or shape.kind != "cylinder":
+            continue
+        centre = scene.object_pose(name).translation
+        _draw_cylinder(
+            ax, centre, shape.radius, shape.height, "dimgrey" if name == "oven" else "peru"
+        )
+    points = []
+    for label, instances, color in groups:
+        reached = sum(1 for i in instances if i.reachable)
+        ax.plot(
+            [], [], color=color, lw=6, label=f"{label}: {len(instances)} poses, {reached} reachable"
+        )
+        for instance in instances:
+            _draw_spatula(ax, instance, color, 0.9 if instance.reachable in (True, None) else 0.25)
+            points.append(instance.position)
+    if points:
+        pts = np.array(points)
+        mid = pts.mean(axis=0)
+        span = max(0.35, float(np.ptp(pts, axis=0).max()) / 2 + 0.15)
+        ax.set_xlim(mid[0] - span, mid[0] + span)
+        ax.set_ylim(mid[1] - span, mid[1] + span)
+        ax.set_zlim(mid[2] - span, mid[2] + span)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
