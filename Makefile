@@ -4,15 +4,18 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: translate test lint format bench figures evaluate clean
+.PHONY: serve translate test lint format bench figures evaluate clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-## The README's first command (until the service lands): translate the bundled pancake plan.
+## The README's first command: the planning service on 127.0.0.1:8000, bundled ontology and robot.
+serve: $(STAMP)
+	$(BIN)/symbolink serve
+
+## Translate the bundled pancake plan into constraint sets (tables per step and chain).
 translate: $(STAMP)
 	$(BIN)/symbolink translate examples/pancake.plan
 

@@ -1,0 +1,254 @@
+"""HTTP throughput and latency of ``POST /v1/translate`` against a trivial endpoint.
+
+Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it with ``wrk``
+(32 connections, a few seconds per measurement; an asyncio + httpx generator in a separate
+process when wrk is not installed) and measures:
+
+* ``POST /v1/translate`` with the paper's pancake designator (identical bodies: answered from the
+  (KB digest, body) cache after the first request — a planner repeating itself),
+* ``GET /healthz``, a trivial ``async def`` endpoint, on the same server in the same run (the
+  baseline: what the HTTP stack alone costs),
+* with 1 worker also ``POST /v1/translate`` with the cache off (every request parsed and
+  translated).
+
+Prints a table, then as the last line one JSON object. Figures, not pass/fail; the targets are
+ratio ≥ 0.5 and p99 ≤ 10 ms at 32 connections. Loopback only; every run is bounded in time.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+# Run as `python bench/http.py`, this file's folder comes first on sys.path, where this very
+# file would shadow the standard library's `http` package (imported by urllib and httpx).
+if sys.path and Path(sys.path[0] or ".").resolve() == Path(__file__).resolve().parent:
+    del sys.path[0]
+
+import asyncio
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+
+ROOT = Path(__file__).resolve().parents[1]
+CONNECTIONS = 32
+DURATION = 8  # [s] per measurement (the brief allows at most 10)
+WARMUP = 1  # [s]
+DESIGNATOR = """(perform (an action
+  (type push)
+  (object (an object-part (part-of spatula) (type blade)))
+  (destination ?loc = (a location (under pancake)))))"""
+TRANSLATE_BODY = json.dumps({"text": DESIGNATOR})
+
+WRK_SCRIPT = """
+wrk.method = "{method}"
+{body}
+wrk.headers["Content-Type"] = "application/json"
+done = function(summary, latency, requests)
+  local errors = summary.errors.connect + summary.errors.read + summary.errors.write
+               + summary.errors.status + summary.errors.timeout
+  io.write(string.format(
+    'JSON {{"requests": %d, "duration_us": %d, "p50_us": %d, "p99_us": %d, "errors": %d}}\\n',
+    summary.requests, summary.duration, latency:percentile(50), latency:percentile(99), errors))
+end
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def start_server(port: int, workers: int, cache_dir: str, extra_env: dict[str, str]):
+    env = {**os.environ, "SYMBOLINK_CACHE_DIR": cache_dir, **extra_env}
+    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
+    command += ["--workers", str(workers), "--log-level", "warning"]
+    return subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
+
+
+def wait_ready(url: str, process: subprocess.Popen, timeout: float = 120.0) -> None:
+    import httpx
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise RuntimeError(f"the server exited with {process.returncode}")
+        try:
+            if httpx.get(f"{url}/readyz", timeout=2.0).status_code == 200:
+                return
+        except httpx.TransportError:
+            pass
+        time.sleep(0.2)
+    raise RuntimeError("the server did not become ready")
+
+
+def stop_server(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=5)
+
+
+# -- load generators ----------------------------------------------------------------------------
+def run_wrk(url: str, method: str, body: str | None, duration: int) -> dict[str, float]:
+    with tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False) as script:
+        body_line = f"wrk.body = {json.dumps(body)}" if body is not None else ""
+        script.write(WRK_SCRIPT.format(method=method, body=body_line))
+    try:
+        threads = min(2, os.cpu_count() or 1)
+        out = subprocess.run(
+            ["wrk", f"-t{threads}", f"-c{CONNECTIONS}", f"-d{duration}s", "-s", script.name, url],
+            capture_output=True,
+            text=True,
+            timeout=duration + 30,
+            check=True,
+        ).stdout
+    finally:
+        os.unlink(script.name)
+    line = next(line for line in out.splitlines() if line.startswith("JSON "))
+    figures = json.loads(line[5:])
+    return {
+        "rps": figures["requests"] / (figures["duration_us"] / 1e6),
+        "p50_ms": figures["p50_us"] / 1000.0,
+        "p99_ms": figures["p99_us"] / 1000.0,
+        "errors": figures["errors"],
+    }
+
+
+async def _httpx_load(url: str, method: str, body: str | None, duration: float) -> dict:
+    import httpx
+
+    latencies: list[float] = []
+    errors = 0
+    limits = httpx.Limits(max_connections=CONNECTIONS, max_keepalive_connections=CONNECTIONS)
+    headers = {"content-type": "application/json"}
+    content = body.encode() if body is not None else None
+    async with httpx.AsyncClient(limits=limits, timeout=10.0) as client:
+        end = time.perf_counter() + duration
+
+        async def worker() -> None:
+            nonlocal errors
+            while time.perf_counter() < end:
+                start = time.perf_counter()
+                response = await client.request(method, url, content=content, headers=headers)
+                latencies.append(time.perf_counter() - start)
+                if response.status_code >= 400:
+                    errors += 1
+
+        started = time.perf_counter()
+        await asyncio.gather(*(worker() for _ in range(CONNECTIONS)))
+        elapsed = time.perf_counter() - started
+    latencies.sort()
+
+    def pct(p: float) -> float:
+        return latencies[min(len(latencies) - 1, int(p / 100 * len(latencies)))] * 1000
+
+    return {"rps": len(latencies) / elapsed, "p50_ms": pct(50), "p99_ms": pct(99), "errors": errors}
+
+
+def run_httpx(url: str, method: str, body: str | None, duration: int) -> dict[str, float]:
+    """The fallback generator, in its own process (so it does not share the server's CPU)."""
+    out = subprocess.run(
+        [sys.executable, __file__, "--generate", url, method, body or "", str(duration)],
+        capture_output=True,
+        text=True,
+        timeout=duration + 60,
+        check=True,
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def measure(url: str, method: str, body: str | None, duration: int) -> dict[str, float]:
+    generator = run_wrk if shutil.which("wrk") else run_httpx
+    generator(url, method, body, WARMUP)
+    return generator(url, method, body, duration)
+
+
+# -- the run ------------------------------------------------------------------------------------
+def bench_server(workers: int, cache_dir: str, cache: bool = True) -> dict[str, dict]:
+    port = free_port()
+    env = {} if cache else {"SYMBOLINK_TRANSLATE_CACHE_SIZE": "0"}
+    process = start_server(port, workers, cache_dir, env)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_ready(base, process)
+        results = {"translate": measure(f"{base}/v1/translate", "POST", TRANSLATE_BODY, DURATION)}
+        if cache:
+            results["trivial"] = measure(f"{base}/healthz", "GET", None, DURATION)
+        return results
+    finally:
+        stop_server(process)
+
+
+def summary(results: dict[str, dict]) -> dict[str, float]:
+    translate, trivial = results["translate"], results["trivial"]
+    return {
+        "translate_rps": round(translate["rps"], 1),
+        "trivial_rps": round(trivial["rps"], 1),
+        "ratio": round(translate["rps"] / trivial["rps"], 3),
+        "translate_p50_ms": round(translate["p50_ms"], 3),
+        "translate_p99_ms": round(translate["p99_ms"], 3),
+        "trivial_p50_ms": round(trivial["p50_ms"], 3),
+        "trivial_p99_ms": round(trivial["p99_ms"], 3),
+        "errors": int(translate["errors"] + trivial["errors"]),
+    }
+
+
+def main() -> int:
+    from symbolink.kb import load_knowledge
+
+    generator = "wrk" if shutil.which("wrk") else "httpx (asyncio, separate process)"
+    with tempfile.TemporaryDirectory() as cache_dir:
+        load_knowledge(cache_dir=cache_dir)  # reason once; the servers start warm
+        one = bench_server(1, cache_dir)
+        uncached = bench_server(1, cache_dir, cache=False)["translate"]
+        two = bench_server(2, cache_dir)
+    s1, s2 = summary(one), summary(two)
+
+    print(f"HTTP on loopback, {CONNECTIONS} connections, {DURATION} s each, generator: {generator}")
+    print(
+        f"{'workers':>7}  {'endpoint':<28} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} {'errors':>6}"
+    )
+    rows = [
+        (1, "POST /v1/translate", one["translate"]),
+        (1, "POST /v1/translate (no cache)", uncached),
+        (1, "GET /healthz (trivial)", one["trivial"]),
+        (2, "POST /v1/translate", two["translate"]),
+        (2, "GET /healthz (trivial)", two["trivial"]),
+    ]
+    for workers, name, r in rows:
+        print(
+            f"{workers:>7}  {name:<28} {r['rps']:>9.0f} {r['p50_ms']:>8.2f} {r['p99_ms']:>8.2f} "
+            f"{int(r['errors']):>6}"
+        )
+    print(f"ratio translate/trivial: {s1['ratio']:.2f} (1 worker), {s2['ratio']:.2f} (2 workers)")
+    figures = {
+        "name": "http",
+        **s1,
+        "translate_uncached_rps": round(uncached["rps"], 1),
+        "translate_uncached_p99_ms": round(uncached["p99_ms"], 3),
+        "workers2": s2,
+        "baseline": "trivial async endpoint",
+        "generator": "wrk" if shutil.which("wrk") else "httpx",
+        "connections": CONNECTIONS,
+        "duration_s": DURATION,
+    }
+    print(json.dumps(figures))
+    return 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--generate":
+        _, _, target, verb, payload, seconds = sys.argv
+        print(json.dumps(asyncio.run(_httpx_load(target, verb, payload or None, float(seconds)))))
+        sys.exit(0)
+    sys.exit(main())

@@ -1,0 +1,194 @@
+"""An ASGI middleware that vets request bodies before anything parses them.
+
+For POST/PUT/PATCH with a body it answers, as a problem document:
+
+* 413 when ``Content-Length`` exceeds the limit (without reading the body), or when the body,
+  counted while it streams in (chunked uploads have no length), grows past it;
+* 415 when the content type is not ``application/json`` (or ``application/*+json``), or names a
+  charset other than UTF-8;
+* 400 when the body is not UTF-8 (with the byte offset), not JSON (with line and column), nests
+  too deep, or uses ``NaN`` / ``Infinity`` (not JSON, though Python's parser accepts them).
+
+A body that passes is handed on unchanged (replayed from memory; it is at most the limit).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Awaitable, Callable, MutableMapping
+from typing import Any
+
+from starlette.datastructures import Headers
+
+from .problems import problem_response
+
+Scope = MutableMapping[str, Any]
+Message = MutableMapping[str, Any]
+Receive = Callable[[], Awaitable[Message]]
+Send = Callable[[Message], Awaitable[None]]
+ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
+
+_METHODS_WITH_BODY = frozenset({"POST", "PUT", "PATCH"})
+
+#: A JSON string literal (skipped) or one of the non-JSON constants Python's parser accepts.
+_CONSTANT = re.compile(r'"(?:[^"\\]|\\.)*"|(-?Infinity|NaN)')
+
+
+class _NotJson(ValueError):
+    """A JSON constant (NaN, Infinity, -Infinity) that JSON itself does not have."""
+
+
+def _reject_constant(name: str) -> float:
+    raise _NotJson(name)
+
+
+def _is_json(content_type: str) -> tuple[bool, str | None]:
+    """Whether ``content_type`` is JSON, and the charset it names (lower case) if any."""
+    media, _, params = content_type.partition(";")
+    media = media.strip().lower()
+    maintype, _, subtype = media.partition("/")
+    ok = maintype == "application" and (subtype == "json" or subtype.endswith("+json"))
+    charset = None
+    for param in params.split(";"):
+        key, _, value = param.partition("=")
+        if key.strip().lower() == "charset":
+            charset = value.strip().strip('"').lower()
+    return ok, charset
+
+
+def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
+    """Why ``body`` is not strict UTF-8 JSON: ``(slug, detail, extensions)``; None when it is."""
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError as error:
+        return (
+            "malformed-body",
+            f"the body is not valid UTF-8: {error.reason} at byte {error.start}",
+            {"position": error.start},
+        )
+    try:
+        json.loads(text, parse_constant=_reject_constant)
+    except _NotJson as error:
+        where = next(
+            (m.start(1) for m in _CONSTANT.finditer(text) if m.group(1)), text.find(str(error))
+        )
+        line = text.count("\n", 0, where) + 1
+        column = where - (text.rfind("\n", 0, where) + 1) + 1
+        return (
+            "malformed-body",
+            f"{error} is not a JSON value (line {line}, column {column}); JSON has no "
+            "NaN or Infinity: send a finite number, or null for an unbounded range end",
+            {"line": line, "column": column, "position": where},
+        )
+    except json.JSONDecodeError as error:
+        return (
+            "malformed-body",
+            f"the body is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}",
+            {"line": error.lineno, "column": error.colno, "position": error.pos},
+        )
+    except RecursionError:
+        return ("malformed-body", "the JSON body nests too deeply", {})
+    return None
+
+
+class BodyGuard:
+    """Size, media-type and JSON checks of request bodies; ``max_bytes`` in [bytes]."""
+
+    def __init__(self, app: ASGIApp, *, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or scope["method"] not in _METHODS_WITH_BODY:
+            await self.app(scope, receive, send)
+            return
+        path = scope.get("path", "")
+        headers = Headers(scope=scope)
+        length = headers.get("content-length")
+        if length is not None:
+            if not length.strip().isdigit():
+                await self._refuse(
+                    scope, receive, send, "malformed-body", f"bad Content-Length {length!r}"
+                )
+                return
+            if int(length) > self.max_bytes:
+                await self._too_large(scope, receive, send, int(length))
+                return
+        chunks: list[bytes] = []
+        total = 0
+        while True:
+            message = await receive()
+            if message["type"] == "http.disconnect":
+                return
+            chunk = message.get("body", b"")
+            total += len(chunk)
+            if total > self.max_bytes:
+                await self._too_large(scope, receive, send, None)
+                return
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        if body:
+            content_type = headers.get("content-type", "")
+            ok, charset = _is_json(content_type)
+            if not ok or charset not in (None, "utf-8", "utf8"):
+                shown = content_type or "none"
+                await self._send(
+                    scope,
+                    send,
+                    problem_response(
+                        path,
+                        "unsupported-media-type",
+                        f"content type {shown!r} is not accepted; send application/json (UTF-8)",
+                        extensions={"accepted": ["application/json"]},
+                    ),
+                )
+                return
+            failure = check_json_body(body)
+            if failure is not None:
+                slug, detail, extensions = failure
+                await self._send(
+                    scope, send, problem_response(path, slug, detail, extensions=extensions)
+                )
+                return
+
+        replayed = False
+
+        async def replay() -> Message:
+            nonlocal replayed
+            if not replayed:
+                replayed = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
+
+    async def _too_large(
+        self, scope: Scope, receive: Receive, send: Send, length: int | None
+    ) -> None:
+        said = f" ({length} bytes)" if length is not None else ""
+        await self._send(
+            scope,
+            send,
+            problem_response(
+                scope.get("path", ""),
+                "body-too-large",
+                f"the request body{said} exceeds the limit of {self.max_bytes} bytes",
+                extensions={"limit": self.max_bytes},
+                headers={"Connection": "close"},
+            ),
+        )
+
+    async def _refuse(
+        self, scope: Scope, receive: Receive, send: Send, slug: str, detail: str
+    ) -> None:
+        await self._send(scope, send, problem_response(scope.get("path", ""), slug, detail))
+
+    @staticmethod
+    async def _send(scope: Scope, send: Send, response: Any) -> None:
+        async def no_body() -> Message:
+            return {"type": "http.disconnect"}
+
+        await response(scope, no_body, send)

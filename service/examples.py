@@ -1,0 +1,215 @@
+"""Examples shown in the OpenAPI document (requests, and answers as the service gave them)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: The paper's designator (SPEC §2), as a planner sends it.
+PANCAKE_DESIGNATOR = """(perform (an action
+  (type push)
+  (object (an object-part (part-of spatula) (type blade)))
+  (destination ?loc = (a location (under pancake)))))"""
+
+TRANSLATE_REQUESTS: list[dict[str, Any]] = [
+    {"text": PANCAKE_DESIGNATOR},
+    {
+        "triples": [
+            ["point towards", "spatula", "oven"],
+            ["keep horizontal", "spatula"],
+            ["move next to", "spatula", "pancake"],
+            ["move under", "spatula", "pancake"],
+        ],
+        "steps": [
+            {"name": "approach", "constraints": [0, 1, 2]},
+            {"name": "under", "constraints": [0, 1, 3]},
+        ],
+    },
+    {"triples": [["lift"]], "context": {"tool_in_hand": "spatula"}},
+]
+
+EXECUTE_REQUESTS: list[dict[str, Any]] = [
+    {
+        "triples": [["keep horizontal", "spatula"], ["lift", "spatula"]],
+        "options": {"dt": 0.01, "step_timeout": 10.0},
+    }
+]
+
+#: The answer to ``{"triples": [["lift"]], "context": {"tool_in_hand": "spatula"}}`` with the
+#: bundled ontology: lift = (height, >, 0.2, 0), and the spatula's own half height (0.015 m)
+#: counts (interval arithmetic), so its centre must be 0.215 m above the world origin.
+TRANSLATION: dict[str, Any] = {
+    "steps": [
+        {
+            "name": "main",
+            "chains": [
+                {
+                    "linkage": "cylindrical",
+                    "tool": "spatula",
+                    "object": "world",
+                    "axes": ["angle", "distance", "height", "roll", "pitch", "yaw"],
+                    "positions": [
+                        [None, None],
+                        [None, None],
+                        [0.215, None],
+                        [None, None],
+                        [None, None],
+                        [None, None],
+                    ],
+                    "forces": [[None, None]] * 6,
+                    "weights": [0, 0, 1, 0, 0, 0],
+                    "sources": [
+                        {
+                            "action": "lift",
+                            "tool": "spatula",
+                            "object": "world",
+                            "mode": "move",
+                            "rules": [
+                                {"axis": "height", "relation": ">", "offset": 0.2, "tolerance": 0.0}
+                            ],
+                        }
+                    ],
+                }
+            ],
+            "compatible": True,
+            "conflicts": [],
+        }
+    ],
+    "ignored": [],
+}
+
+CHECK_REQUESTS: list[dict[str, Any]] = [
+    {
+        "steps": [
+            {
+                "name": "s1",
+                "chains": [
+                    {
+                        "linkage": "cylindrical",
+                        "tool": "spatula",
+                        "object": "pancake",
+                        "positions": [
+                            [None, None],
+                            [None, None],
+                            [None, -0.01],
+                            [None, None],
+                            [None, None],
+                            [None, None],
+                        ],
+                        "weights": [0, 0, 1, 0, 0, 0],
+                    },
+                    {
+                        "linkage": "cylindrical",
+                        "tool": "spatula",
+                        "object": "pancake",
+                        "positions": [
+                            [None, None],
+                            [None, None],
+                            [0.15, None],
+                            [None, None],
+                            [None, None],
+                            [None, None],
+                        ],
+                        "weights": [0, 0, 1, 0, 0, 0],
+                    },
+                ],
+            }
+        ]
+    }
+]
+
+_FREE6 = [[None, None]] * 6
+
+
+def _height_chain(lo: float | None, hi: float | None) -> dict[str, Any]:
+    return {
+        "linkage": "cylindrical",
+        "tool": "spatula",
+        "object": "pancake",
+        "axes": ["angle", "distance", "height", "roll", "pitch", "yaw"],
+        "positions": [
+            [None, None],
+            [None, None],
+            [lo, hi],
+            [None, None],
+            [None, None],
+            [None, None],
+        ],
+        "forces": _FREE6,
+        "weights": [0, 0, 1, 0, 0, 0],
+        "sources": [],
+    }
+
+
+#: The answer to the first of CHECK_REQUESTS: below and above at once is a height conflict.
+CHECK_ANSWER: dict[str, Any] = {
+    "steps": [
+        {
+            "name": "s1",
+            "chains": [_height_chain(None, -0.01), _height_chain(0.15, None)],
+            "compatible": False,
+            "conflicts": [
+                {
+                    "axis": "height",
+                    "kind": "position",
+                    "ranges": [[None, -0.01], [0.15, None]],
+                    "constraints": [[], []],
+                    "message": "position of axis 'height': ? wants [-inf, -0.01], ? wants "
+                    "[0.15, +inf]",
+                }
+            ],
+        }
+    ],
+    "compatible": False,
+}
+
+#: An execution answer, shortened (steps also carry monitoring, events, rank tests, q).
+EXECUTE_ANSWER: dict[str, Any] = {
+    "ignored": [],
+    "report": {
+        "robot": "lwr4_spatula",
+        "scene": "pancake",
+        "dt": 0.01,
+        "reached": True,
+        "steps": [
+            {
+                "name": "main",
+                "reached": True,
+                "time": 0.01,
+                "reason": None,
+                "cycles": 1,
+                "chains": [
+                    {
+                        "label": "('horizontal', 'spatula', 'world') + "
+                        "('lift', 'spatula', 'world')",
+                        "tool": "spatula",
+                        "object": "world",
+                        "linkage": "cylindrical",
+                        "priority": 0,
+                        "satisfied": True,
+                        "axes": [
+                            {
+                                "axis": "height",
+                                "value": 0.201,
+                                "range": [0.215, None],
+                                "satisfied": True,
+                            }
+                        ],
+                    }
+                ],
+            }
+        ],
+    },
+}
+
+PROBLEM: dict[str, Any] = {
+    "type": "/problems/syntax-error",
+    "title": "syntax error",
+    "status": 422,
+    "detail": "syntax error: unexpected ')'; expected one of: '(', end of input",
+    "instance": "/v1/translate",
+    "source": "<request>",
+    "line": 1,
+    "column": 34,
+    "line_text": "(perform (an action (type lift))))",
+    "expected": ["'('", "end of input"],
+}

@@ -1,0 +1,478 @@
+"""The service's request and response models, and the ONE place they become core types.
+
+Request models are strict: unknown fields are refused, numbers must be finite (JSON has no NaN
+or Infinity; an unbounded range end is ``null``). Response models describe DESIGN.md's wire
+format for the OpenAPI document; answers are produced by the core types' ``to_wire()``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
+from symbolink.core import (
+    AxisRule,
+    ConstraintSource,
+    Linkage,
+    LinkageConstraint,
+    Range,
+    SymbolicConstraint,
+)
+from symbolink.core import Mode as CoreMode
+from symbolink.core import Relation as CoreRelation
+from symbolink.core import RuleKind as CoreRuleKind
+from symbolink.core.designator import NO_SPAN, NamedInstruction, Plan, Span, Step, Triple
+
+from . import examples
+
+Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=200)]
+Bound = float | None
+RangeWire = Annotated[
+    list[Bound], Field(min_length=2, max_length=2, description="[lo, hi]; null = unbounded")
+]
+SixRanges = Annotated[list[RangeWire], Field(min_length=6, max_length=6)]
+
+#: The step a plan of bare triples (no ``steps``) is put in, as for text without ``(plan ...)``.
+DEFAULT_STEP = "main"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+# -- plans: text or triples ---------------------------------------------------------------------
+class ContextIn(_Strict):
+    """What the planner knows beyond the text: the tool the robot holds."""
+
+    tool_in_hand: Name | None = Field(
+        default=None, description="Completes instructions that name no tool."
+    )
+
+
+class StepMember(_Strict):
+    """One triple of a step, by index into ``triples``, with its hierarchy level."""
+
+    constraint: int = Field(ge=0, description="Index into `triples` (0-based).")
+    priority: int = Field(
+        default=0, ge=0, le=16, description="0 = highest; higher runs in the null space."
+    )
+
+
+class StepIn(_Strict):
+    """A named set of triples executed together."""
+
+    name: Name
+    constraints: list[Annotated[int, Field(ge=0)] | StepMember] = Field(
+        min_length=1, max_length=256, description="Indices into `triples` (or members)."
+    )
+
+
+Triple3 = Annotated[
+    list[str | None],
+    Field(
+        min_length=1,
+        max_length=3,
+        description="[action, tool?, object?]; a missing or empty object is `world`, a "
+        "missing tool is completed from context.",
+    ),
+]
+
+
+class PlanIn(_Strict):
+    """A plan as designator/plan text, or as the paper's triples (exactly one of the two)."""
+
+    text: str | None = Field(
+        default=None,
+        description="Designator, triple or plan text.",
+    )
+    triples: list[Triple3] | None = Field(default=None, min_length=1, max_length=1024)
+    steps: list[StepIn] | None = Field(
+        default=None,
+        min_length=1,
+        max_length=256,
+        description="Only with `triples`: the steps; without it every triple is in step "
+        f"`{DEFAULT_STEP}`.",
+    )
+    context: ContextIn | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> PlanIn:
+        if (self.text is None) == (self.triples is None):
+            raise ValueError("give exactly one of `text` and `triples`")
+        if self.steps is not None and self.triples is None:
+            raise ValueError("`steps` needs `triples` (text plans name their steps in the text)")
+        if self.triples is not None:
+            for i, triple in enumerate(self.triples):
+                action = triple[0]
+                if action is None or not action.strip():
+                    raise ValueError(f"triples[{i}]: the action must be a non-empty string")
+            seen: set[str] = set()
+            for step in self.steps or ():
+                if step.name in seen:
+                    raise ValueError(f"step name {step.name!r} is used twice")
+                seen.add(step.name)
+                for member in step.constraints:
+                    index = member if isinstance(member, int) else member.constraint
+                    if not 0 <= index < len(self.triples):
+                        raise ValueError(
+                            f"step {step.name!r}: constraint index {index} is out of range; "
+                            f"there are {len(self.triples)} triples (0..{len(self.triples) - 1})"
+                        )
+        return self
+
+    # -- conversion -------------------------------------------------------------------------
+    def to_plan(self, parse_text: Any, *, max_depth: int = 64) -> Plan:
+        """The core :class:`Plan`: ``parse_text`` reads ``text``; triples become Triple nodes."""
+        if self.text is not None:
+            return parse_text(self.text, source="<request>", max_depth=max_depth)
+        assert self.triples is not None
+        instructions = [_instruction(triple) for triple in self.triples]
+        if self.steps is None:
+            steps = (Step(DEFAULT_STEP, tuple(instructions)),)
+        else:
+            steps = tuple(
+                Step(
+                    step.name,
+                    tuple(
+                        _at_priority(instructions[m], 0)
+                        if isinstance(m, int)
+                        else _at_priority(instructions[m.constraint], m.priority)
+                        for m in step.constraints
+                    ),
+                )
+                for step in self.steps
+            )
+        return Plan("request", steps)
+
+    def tool_in_hand(self) -> str | None:
+        return self.context.tool_in_hand if self.context is not None else None
+
+
+def _clean(value: str | None) -> str | None:
+    if value is None:
+        return None
+    value = value.strip()
+    return value or None
+
+
+def _instruction(triple: list[str | None]) -> NamedInstruction:
+    action = (triple[0] or "").strip()
+    tool = _clean(triple[1]) if len(triple) > 1 else None
+    obj = _clean(triple[2]) if len(triple) > 2 else None
+    text = "(" + ", ".join(repr(part) for part in (action, tool or "", obj or "")[: len(triple)])
+    return NamedInstruction(Triple(action, tool, obj), text=text + ")")
+
+
+def _at_priority(instruction: NamedInstruction, priority: int) -> NamedInstruction:
+    return NamedInstruction(instruction.instruction, None, priority, instruction.text)
+
+
+class TranslateRequest(PlanIn):
+    """A plan to translate into constraint sets."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": examples.TRANSLATE_REQUESTS})
+
+
+# -- execution ----------------------------------------------------------------------------------
+class ExecuteOptionsIn(_Strict):
+    """Simulation options; each is bounded by the server's settings (else 422)."""
+
+    dt: float | None = Field(default=None, gt=0, description="[s] control period.")
+    step_timeout: float | None = Field(
+        default=None, gt=0, description="[s] simulated time a step may take before it fails."
+    )
+    record_every: float | None = Field(
+        default=None,
+        ge=0.01,
+        description="[s] trajectory sampling period (default: no trajectory in the report).",
+    )
+    rank_samples: int | None = Field(
+        default=None, ge=0, description="Configurations of each step's rank test (0 = off)."
+    )
+    seed: int | None = Field(default=None, ge=0, description="Seed of the rank test.")
+
+
+class ExecuteRequest(PlanIn):
+    """A plan to translate and execute on a robot in a scene (simulated)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": examples.EXECUTE_REQUESTS})
+
+    scene: dict[str, Any] | None = Field(
+        default=None, description="An inline scene (docs/scene.md); default: the bundled one."
+    )
+    robot: Name | None = Field(
+        default=None,
+        description="A URDF file name inside the server's robots folder; default: bundled.",
+    )
+    options: ExecuteOptionsIn | None = None
+
+
+# -- constraint sets in the wire format ---------------------------------------------------------
+class RuleWire(_Strict):
+    axis: Name
+    relation: Literal["<", ">", "="]
+    offset: float = Field(description="[m], [rad] or [N].")
+    tolerance: float = Field(ge=0, description="[m], [rad] or [N].")
+    kind: Literal["position", "force"] = "position"
+
+    def to_core(self) -> AxisRule:
+        return AxisRule(
+            self.axis,
+            CoreRelation(self.relation),
+            self.offset,
+            self.tolerance,
+            CoreRuleKind(self.kind),
+        )
+
+
+class SourceWire(_Strict):
+    action: Name
+    tool: Name
+    object: Name
+    mode: Literal["move", "keep"]
+    rules: list[RuleWire] = Field(default_factory=list, max_length=64)
+    name: Name | None = None
+    line: int | None = Field(default=None, ge=0)
+
+    def to_core(self) -> ConstraintSource:
+        span = Span(self.line, 0, self.line, 0) if self.line else NO_SPAN
+        constraint = SymbolicConstraint(
+            self.action, self.tool, self.object, CoreMode(self.mode), name=self.name, span=span
+        )
+        return ConstraintSource(constraint, tuple(r.to_core() for r in self.rules))
+
+
+class ChainWire(_Strict):
+    """One constraint on a tool/object chain (SPEC Eq. 1), as in DESIGN.md's wire format."""
+
+    linkage: Literal["cylindrical", "cartesian"]
+    tool: Name
+    object: Name
+    axes: list[str] | None = Field(
+        default=None, description="If given, must be the linkage's axes in order."
+    )
+    positions: SixRanges = Field(description="[lo, hi] per axis, [m] or [rad].")
+    forces: SixRanges | None = Field(
+        default=None, description="[lo, hi] per axis, [N] or [N m]; default: all free."
+    )
+    weights: Annotated[list[Literal[0, 1]], Field(min_length=6, max_length=6)]
+    priority: int = Field(default=0, ge=0, le=16)
+    sources: list[SourceWire] = Field(default_factory=list, max_length=256)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ChainWire:
+        axes = Linkage(self.linkage).axes
+        if self.axes is not None and tuple(self.axes) != axes:
+            raise ValueError(f"axes of a {self.linkage} linkage are {list(axes)}")
+        for what, ranges in (("positions", self.positions), ("forces", self.forces)):
+            for axis, (lo, hi) in zip(axes, ranges or (), strict=False):
+                if lo is not None and hi is not None and lo > hi:
+                    raise ValueError(f"{what} of axis {axis!r}: lo {lo} > hi {hi}")
+        return self
+
+    def to_core(self) -> LinkageConstraint:
+        free = [[None, None]] * 6
+        return LinkageConstraint(
+            Linkage(self.linkage),
+            self.tool,
+            self.object,
+            [_range(pair) for pair in self.positions],
+            [_range(pair) for pair in (self.forces or free)],
+            list(self.weights),
+            tuple(s.to_core() for s in self.sources),
+            self.priority,
+        )
+
+
+def _range(pair: list[Bound]) -> list[float]:
+    r = Range.from_wire(pair)
+    return [r.lo, r.hi]
+
+
+class CheckStepIn(_Strict):
+    """A step's constraints. ``compatible``/``conflicts`` (as /v1/translate answers them) are
+    accepted and ignored: they are recomputed."""
+
+    name: Name
+    chains: list[ChainWire] = Field(min_length=1, max_length=256)
+    compatible: bool | None = None
+    conflicts: list[dict[str, Any]] | None = None
+
+
+class CheckRequest(_Strict):
+    """Constraint sets to check: Eq. 6 per axis, and optionally the rank test (Eq. 7)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": examples.CHECK_REQUESTS})
+
+    steps: list[CheckStepIn] = Field(min_length=1, max_length=64)
+    ignored: list[dict[str, Any]] | None = Field(
+        default=None, description="Accepted (a /v1/translate answer can be sent as is); unused."
+    )
+    rank_test: bool = Field(
+        default=False,
+        description="Run Eq. 7 for chains on different frames, with the bundled robot and "
+        "scene unless `robot`/`scene` are given (either implies the test).",
+    )
+    robot: Name | None = Field(default=None, description="URDF file in the robots folder.")
+    scene: dict[str, Any] | None = Field(default=None, description="An inline scene.")
+    samples: int = Field(default=32, ge=1, description="Sampled robot configurations.")
+    seed: int = Field(default=0, ge=0, description="Seed of the configuration sampler.")
+
+    @property
+    def wants_rank_test(self) -> bool:
+        return self.rank_test or self.robot is not None or self.scene is not None
+
+
+# -- answers (for the OpenAPI document) ---------------------------------------------------------
+class _Answer(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+
+class ConflictOut(_Answer):
+    axis: str
+    kind: Literal["position", "force"]
+    ranges: list[RangeWire]
+    constraints: list[list[str]]
+    message: str
+
+
+class ChainOut(_Answer):
+    linkage: Literal["cylindrical", "cartesian"]
+    tool: str
+    object: str
+    axes: list[str]
+    positions: list[RangeWire]
+    forces: list[RangeWire]
+    weights: list[int]
+    sources: list[dict[str, Any]]
+    priority: int = 0
+
+
+class StepOut(_Answer):
+    name: str
+    chains: list[ChainOut]
+    compatible: bool
+    conflicts: list[ConflictOut]
+
+
+class IgnoredOut(_Answer):
+    text: str
+    reason: str
+    step: str | None = None
+    line: int | None = None
+    column: int | None = None
+
+
+class TranslationOut(_Answer):
+    """DESIGN.md's wire format."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.TRANSLATION]})
+
+    steps: list[StepOut]
+    ignored: list[IgnoredOut]
+
+
+class RankOut(_Answer):
+    chains: list[str] = Field(description="Labels of the two chains (their constraints).")
+    conflict: bool
+    conflict_fraction: float
+    orthogonal: bool
+    samples: int
+
+
+class CheckStepOut(StepOut):
+    rank_tests: list[RankOut] | None = None
+    rank_test_skipped: str | None = None
+
+
+class CheckOut(_Answer):
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.CHECK_ANSWER]})
+
+    steps: list[CheckStepOut]
+    compatible: bool
+    robot: str | None = None
+    scene: str | None = None
+
+
+class ExecuteOut(_Answer):
+    """The controller's execution report, with the translation's ignored instructions."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.EXECUTE_ANSWER]})
+
+    ignored: list[IgnoredOut]
+    report: dict[str, Any]
+
+
+class ProblemOut(_Answer):
+    """An RFC 9457 problem document; extension members depend on ``type``."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.PROBLEM]})
+
+    type: str
+    title: str
+    status: int
+    detail: str
+    instance: str
+
+
+def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` entries: a problem document for each status."""
+    from http import HTTPStatus
+
+    return {
+        status: {
+            "model": ProblemOut,
+            "description": HTTPStatus(status).phrase + " (problem details)",
+            "content": {"application/problem+json": {}},
+        }
+        for status in statuses
+    }
+
+
+# -- knowledge base -----------------------------------------------------------------------------
+class RuleOut(_Answer):
+    axis: str
+    relation: Literal["<", ">", "="]
+    offset: str = Field(description="The offset expression, e.g. `radius(obj2)` or `0.15`.")
+    tolerance: float
+    kind: Literal["position", "force"]
+    offset_value: float | None = None
+    completed_from: str | None = None
+
+
+class ActionOut(_Answer):
+    name: str
+    kind: Literal["position", "force"]
+    default_object: str | None
+    rules: list[RuleOut]
+    phrases: list[dict[str, str]]
+    classes: list[str]
+
+
+class ObjectOut(_Answer):
+    name: str
+    classes: list[str]
+    knowrob_class: str | None
+    linkage: Literal["cylindrical", "cartesian"]
+    sizes: dict[str, float] = Field(description="[m]: length, width, height, radius, ...")
+    parts: dict[str, str]
+    part_of: str | None
+
+
+class SynonymOut(_Answer):
+    phrase: str
+    action: str
+    mode: Literal["move", "keep"]
+
+
+class KnowledgeInfoOut(_Answer):
+    digest: str
+    source: str | None
+    loaded_at: float = Field(description="Unix time [s].")
+    trigger: str
+    stats: dict[str, int]
+
+
+class ReloadOut(KnowledgeInfoOut):
+    previous_digest: str | None
+    changed: bool

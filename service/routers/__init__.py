@@ -1,0 +1,1 @@
+"""One router per resource: plans (translate, check, execute), the KB, health and problems."""

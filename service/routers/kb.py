@@ -1,0 +1,173 @@
+"""``/v1/kb``: what the serving knowledge base knows, and its reload."""
+
+from __future__ import annotations
+
+import secrets
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, Request, Response
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from starlette.concurrency import run_in_threadpool
+
+from ..errors import InvalidCredentials, MissingCredentials, ReloadDisabled
+from ..models import (
+    ActionOut,
+    KnowledgeInfoOut,
+    ObjectOut,
+    ReloadOut,
+    SynonymOut,
+    problem_responses,
+)
+from ..pipeline import encode
+from ..services import ServicesDep
+from ..settings import Settings
+
+router = APIRouter(prefix="/v1/kb", tags=["knowledge base"])
+
+
+def _rule(rule: Any) -> dict[str, Any]:
+    wire: dict[str, Any] = {
+        "axis": rule.axis,
+        "relation": rule.relation.value,
+        "offset": rule.offset_expression,
+        "tolerance": rule.tolerance,
+        "kind": rule.kind.value,
+    }
+    if rule.offset_value is not None:
+        wire["offset_value"] = rule.offset_value
+    if rule.completed_from is not None:
+        wire["completed_from"] = rule.completed_from
+    return wire
+
+
+def actions_wire(kb: Any) -> list[dict[str, Any]]:
+    return [
+        {
+            "name": a.name,
+            "kind": "force" if a.is_force else "position",
+            "default_object": a.default_object,
+            "rules": [_rule(r) for r in a.rules],
+            "phrases": [{"phrase": p, "mode": m.value} for p, m in a.phrases],
+            "classes": list(a.classes),
+        }
+        for a in sorted(kb.actions.values(), key=lambda a: a.name)
+    ]
+
+
+def objects_wire(kb: Any) -> list[dict[str, Any]]:
+    return [
+        {
+            "name": o.name,
+            "classes": list(o.classes),
+            "knowrob_class": o.knowrob_class,
+            "linkage": o.linkage.value,
+            "sizes": dict(o.sizes)
+            or {
+                k: getattr(o, k)
+                for k in ("length", "width", "height", "radius")
+                if getattr(o, k, None) is not None
+            },
+            "parts": dict(o.parts),
+            "part_of": o.part_of,
+        }
+        for o in sorted(kb.objects.values(), key=lambda o: o.name)
+    ]
+
+
+def synonyms_wire(kb: Any) -> list[dict[str, Any]]:
+    return [
+        {"phrase": phrase, "action": action, "mode": mode.value}
+        for phrase, (action, mode) in sorted(kb.phrases.items())
+    ]
+
+
+def _cached_listing(request: Request, services: Any, name: str, build: Any) -> Response:
+    """A listing of the serving snapshot, with its digest as ETag (304 when unchanged)."""
+    kb = services.state.require()
+    etag = f'"{kb.digest}"'
+    headers = {"ETag": etag, "Cache-Control": "no-cache"}
+    if etag in {t.strip() for t in request.headers.get("if-none-match", "").split(",")}:
+        return Response(status_code=304, headers=headers)
+    key = (kb.digest, name, b"")
+    answer = services.cache.get(key)
+    if answer is None:
+        answer = encode(build(kb))
+        services.cache.put(key, answer)
+    return Response(answer, media_type="application/json", headers=headers)
+
+
+@router.get("", response_model=KnowledgeInfoOut, responses=problem_responses(503))
+async def kb_info(services: ServicesDep) -> dict[str, Any]:
+    """The serving snapshot: digest, source file, when it was loaded, counts."""
+    services.state.require()
+    snapshot = services.state.current
+    assert snapshot is not None
+    return snapshot.to_wire()
+
+
+@router.get("/actions", response_model=list[ActionOut], responses=problem_responses(503))
+async def actions(request: Request, services: ServicesDep) -> Response:
+    """Actions with their relation→axis rules, position/force kind and phrases."""
+    return _cached_listing(request, services, "kb/actions", actions_wire)
+
+
+@router.get("/objects", response_model=list[ObjectOut], responses=problem_responses(503))
+async def objects(request: Request, services: ServicesDep) -> Response:
+    """Objects and parts with their sizes [m], linkage, parts and KnowRob alignment."""
+    return _cached_listing(request, services, "kb/objects", objects_wire)
+
+
+@router.get("/synonyms", response_model=list[SynonymOut], responses=problem_responses(503))
+async def synonyms(request: Request, services: ServicesDep) -> Response:
+    """Every phrase the synonym lookup knows, the action it names and its move/keep mode."""
+    return _cached_listing(request, services, "kb/synonyms", synonyms_wire)
+
+
+#: The reload token as an OpenAPI security scheme; a missing or non-Bearer header gives None.
+bearer = HTTPBearer(
+    auto_error=False,
+    scheme_name="reload token",
+    description="The value of SYMBOLINK_RELOAD_TOKEN.",
+)
+
+
+def check_token(settings: Settings, token: str | None) -> None:
+    """Raise unless ``token`` (from ``Authorization: Bearer <token>``) is the reload token."""
+    if not settings.reload_enabled:
+        raise ReloadDisabled(
+            "reloading is disabled on this server: no reload token is configured (set "
+            "SYMBOLINK_RELOAD_TOKEN to enable POST /v1/kb/reload)"
+        )
+    if not token:
+        raise MissingCredentials("send the reload token as 'Authorization: Bearer <token>'")
+    expected = settings.reload_token.get_secret_value().encode()  # type: ignore[union-attr]
+    if not secrets.compare_digest(token.encode(), expected):
+        raise InvalidCredentials("the reload token is not valid")
+
+
+@router.post(
+    "/reload",
+    response_model=ReloadOut,
+    responses=problem_responses(401, 403, 422),
+    summary="Reload the ontology (bearer token)",
+)
+async def reload(
+    services: ServicesDep,
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(bearer)],
+) -> dict[str, Any]:
+    """Load, reason and compile the configured ontology again and swap it in atomically.
+
+    An unreadable or inconsistent ontology is refused (422, with the reasons) and the previous
+    snapshot keeps serving. Needs `Authorization: Bearer <SYMBOLINK_RELOAD_TOKEN>`; with no
+    token configured reloading is disabled (403). With several worker processes, each holds its
+    own snapshot: this reloads the one that answers (use `--watch` to reload them all).
+    """
+    check_token(services.settings, credentials.credentials if credentials else None)
+    previous, current = await run_in_threadpool(services.state.reload, "api")
+    before = previous.kb.digest if previous is not None else None
+    return {
+        "digest": current.kb.digest,
+        "previous_digest": before,
+        "changed": before != current.kb.digest,
+        **{k: v for k, v in current.to_wire().items() if k != "digest"},
+    }

@@ -1,0 +1,54 @@
+"""``POST /v1/translate``: designator, triple or plan text (or triples) → constraint sets."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response
+from starlette.concurrency import run_in_threadpool
+from symbolink.core import SymbolinkError
+
+from ..models import TranslateRequest, TranslationOut, problem_responses
+from ..pipeline import encode, translate
+from ..services import ServicesDep
+
+router = APIRouter(prefix="/v1", tags=["plans"])
+
+
+@router.post(
+    "/translate",
+    response_model=TranslationOut,
+    responses=problem_responses(400, 413, 415, 422, 503),
+    summary="Translate a plan into constraint sets",
+)
+async def translate_plan(body: TranslateRequest, request: Request, services: ServicesDep):
+    """Translate designator/plan text or triples into DESIGN.md's wire format.
+
+    Instructions that cannot be completed (unknown action, missing object) are reported in
+    `ignored` with the reason; a syntax error is a 422 problem with `line`, `column` and
+    `expected`. Answers to identical bodies are cached per KB digest.
+    """
+    kb = services.state.require()
+    settings = services.settings
+    raw = await request.body()
+    key = (kb.digest, "translate", raw)
+    cached = services.cache.get(key)
+    if cached is not None:
+        services.metrics.cache.labels(result="hit").inc()
+        return Response(cached, media_type="application/json")
+    services.metrics.cache.labels(result="miss").inc()
+
+    def work() -> tuple[bytes, int]:
+        translation = translate(body, kb, settings)
+        return encode(translation.to_wire()), len(translation.ignored)
+
+    try:
+        if len(raw) <= settings.inline_translate_bytes:
+            answer, ignored = work()  # small: cheaper on the loop than a thread hop
+        else:
+            answer, ignored = await run_in_threadpool(work)
+    except SymbolinkError as error:
+        services.metrics.translation_errors.labels(error=error.title).inc()
+        raise
+    if ignored:
+        services.metrics.ignored.inc(ignored)
+    services.cache.put(key, answer)
+    return Response(answer, media_type="application/json")

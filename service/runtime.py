@@ -1,0 +1,104 @@
+"""Robots and scenes for /v1/execute and /v1/check, loaded lazily and kept.
+
+The bundled robot and scene are loaded on first use (or at start-up with
+``SYMBOLINK_PRELOAD_ROBOT=true``) and kept for the life of the process. A named robot is read
+only from the configured robots folder (a relative file name; anything resolving outside the
+folder, including through symlinks, is refused). Inline scenes are built per request.
+:class:`~symbolink.controller.robot_model.RobotModel` keeps a scratch buffer, so each request
+works on its own ``copy()``.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from .errors import RobotNotAllowed
+from .settings import Settings
+
+if TYPE_CHECKING:
+    from symbolink.controller.robot_model import RobotModel
+    from symbolink.controller.scene import Scene
+
+
+def bundled_robots_dir() -> Path:
+    """The folder of the robots shipped with the controller."""
+    from symbolink.controller.robot_model import bundled_urdf_path
+
+    return bundled_urdf_path().parent
+
+
+class Runtime:
+    """Loads and keeps robot models (by file) and the bundled scene."""
+
+    #: Most distinct robot files kept in memory.
+    MAX_ROBOTS = 8
+
+    def __init__(self, settings: Settings) -> None:
+        self._settings = settings
+        self._lock = threading.Lock()
+        self._robots: dict[str, RobotModel] = {}
+        self._scene: Scene | None = None
+
+    @property
+    def robots_dir(self) -> Path:
+        folder = self._settings.robots_dir
+        return (folder if folder is not None else bundled_robots_dir()).resolve()
+
+    def known_robots(self) -> list[str]:
+        folder = self.robots_dir
+        if not folder.is_dir():
+            return []
+        return sorted(str(p.relative_to(folder)) for p in folder.rglob("*.urdf") if p.is_file())
+
+    def resolve_robot(self, name: str) -> Path:
+        """The URDF file ``name`` inside the robots folder, or :class:`RobotNotAllowed`."""
+        folder = self.robots_dir
+        candidate = Path(name)
+        inside = False
+        if not candidate.is_absolute() and ".." not in candidate.parts:
+            resolved = (folder / candidate).resolve()
+            inside = resolved.is_relative_to(folder) and resolved.is_file()
+        if not inside or resolved.suffix.lower() != ".urdf":
+            known = self.known_robots()
+            raise RobotNotAllowed(
+                f"robot {name!r} is not a URDF file in the robots folder; known: "
+                + (", ".join(repr(k) for k in known) or "none"),
+                robot=name,
+                known=known,
+            )
+        return resolved
+
+    def robot(self, name: str | None) -> RobotModel:
+        """A private copy of robot ``name`` (None: the bundled one), loaded once."""
+        from symbolink.controller.robot_model import load_robot
+
+        key = "" if name is None else str(self.resolve_robot(name))
+        with self._lock:
+            model = self._robots.get(key)
+            if model is None:
+                if name is None:
+                    model = load_robot()
+                else:
+                    model = load_robot(key, allowed_dir=self.robots_dir)
+                if len(self._robots) >= self.MAX_ROBOTS:
+                    self._robots.pop(next(iter(self._robots)))
+                self._robots[key] = model
+        return model.copy()
+
+    def scene(self, inline: dict[str, Any] | None) -> Scene:
+        """The inline scene, or the bundled one (loaded once)."""
+        from symbolink.controller.scene import load_scene, scene_from_dict
+
+        if inline is not None:
+            return scene_from_dict(inline, source="<request>")
+        with self._lock:
+            if self._scene is None:
+                self._scene = load_scene()
+            return self._scene
+
+    def preload(self) -> None:
+        """Load the bundled robot and scene now."""
+        self.robot(None)
+        self.scene(None)

@@ -1,0 +1,117 @@
+"""The service's settings: environment variables with the prefix ``SYMBOLINK_``.
+
+Nothing reads the environment at import time; :func:`get_settings` builds the settings once on
+first call (tests pass their own :class:`Settings` to ``create_app`` instead).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import Field, SecretStr, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    """What an operator can set. Every field is read from ``SYMBOLINK_<FIELD>`` (upper case).
+
+    Times are in [s], sizes in [bytes].
+    """
+
+    model_config = SettingsConfigDict(env_prefix="SYMBOLINK_", extra="ignore", frozen=True)
+
+    # -- knowledge base -------------------------------------------------------------------------
+    ontology: Path | None = Field(
+        default=None, description="RDF/XML ontology to serve; unset = the bundled one."
+    )
+    cache_dir: Path | None = Field(
+        default=None,
+        description="Where compiled KB snapshots are cached; unset = ~/.cache/symbolink.",
+    )
+    use_cache: bool = Field(default=True, description="Reuse a cached snapshot of the same file.")
+    reload_token: SecretStr | None = Field(
+        default=None,
+        description="Bearer token for POST /v1/kb/reload; unset = the endpoint is disabled.",
+    )
+    watch: bool = Field(default=False, description="Reload when the ontology file changes.")
+    watch_interval: float = Field(
+        default=1.0, gt=0, le=60, description="[s] between two looks at the ontology file."
+    )
+
+    # -- request limits -------------------------------------------------------------------------
+    max_body_bytes: int = Field(
+        default=262_144, ge=1024, description="[bytes] largest request body; larger gets 413."
+    )
+    max_plan_depth: int = Field(
+        default=64, ge=4, le=512, description="Deepest parenthesis nesting of plan text."
+    )
+    inline_translate_bytes: int = Field(
+        default=4096,
+        ge=0,
+        description="[bytes] bodies up to this size are translated on the event loop; larger "
+        "ones in a worker thread.",
+    )
+    translate_cache_size: int = Field(
+        default=1024, ge=0, description="Entries of the (KB digest, body) → answer LRU; 0 = off."
+    )
+
+    # -- execution ------------------------------------------------------------------------------
+    robots_dir: Path | None = Field(
+        default=None,
+        description="Folder robot URDFs of /v1/execute and /v1/check must be in; unset = the "
+        "bundled robots folder.",
+    )
+    max_steps: int = Field(default=4, ge=1, description="Most steps one execution may run.")
+    max_step_timeout: float = Field(
+        default=60.0, gt=0, description="[s] simulated time one step may take at most."
+    )
+    max_sim_time: float = Field(
+        default=240.0, gt=0, description="[s] simulated time one request may ask for in all."
+    )
+    min_dt: float = Field(default=0.001, gt=0, description="[s] smallest control period.")
+    max_concurrent_executions: int = Field(
+        default=1, ge=1, description="Executions running at once per process (the rest wait)."
+    )
+    max_rank_samples: int = Field(
+        default=256, ge=1, description="Most sampled configurations of one rank test."
+    )
+    preload_robot: bool = Field(
+        default=False,
+        description="Load the bundled robot and scene at start-up instead of on first use.",
+    )
+
+    freeze_gc: bool = Field(
+        default=True,
+        description="After each load, move the objects alive then out of the cyclic garbage "
+        "collector's passes (gc.freeze): shorter pauses, better tail latency.",
+    )
+
+    # -- HTTP -----------------------------------------------------------------------------------
+    cors_origins: Annotated[list[str], NoDecode] = Field(
+        default_factory=list,
+        description="Origins allowed by CORS (comma-separated or a JSON list); empty = CORS off.",
+    )
+
+    @field_validator("cors_origins", mode="before")
+    @classmethod
+    def _split_origins(cls, value: object) -> object:
+        if isinstance(value, str):
+            text = value.strip()
+            if text.startswith("["):
+                import json
+
+                return json.loads(text)
+            return [part.strip() for part in text.split(",") if part.strip()]
+        return value
+
+    @property
+    def reload_enabled(self) -> bool:
+        return self.reload_token is not None and bool(self.reload_token.get_secret_value())
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    """The process' settings, read from the environment once."""
+    return Settings()

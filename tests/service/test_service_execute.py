@@ -1,0 +1,196 @@
+"""POST /v1/execute: bounded simulated executions in a worker thread."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+from conftest import assert_problem
+from symbolink.service.app import create_app
+from symbolink.service.settings import Settings
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+FAST = {"dt": 0.02, "step_timeout": 5.0, "rank_samples": 0}
+
+
+def test_the_pancake_plan_runs_and_reports_every_step(client):
+    text = (EXAMPLES / "pancake.plan").read_text(encoding="utf-8")
+    response = client.post("/v1/execute", json={"text": text, "options": FAST})
+    assert response.status_code == 200, response.text
+    answer = response.json()
+    assert answer["ignored"] == []
+    report = answer["report"]
+    assert report["robot"] == "lwr4_spatula" and report["scene"] == "pancake"
+    assert report["dt"] == FAST["dt"]
+    assert [s["name"] for s in report["steps"]] == ["approach", "under", "lift", "flip"]
+    for step in report["steps"]:
+        assert step["time"] <= FAST["step_timeout"] + FAST["dt"]
+        assert step["reached"] == (step["reason"] is None)
+    assert report["reached"] == all(s["reached"] for s in report["steps"])
+
+
+def test_triples_execute_and_ignored_ones_are_reported(client):
+    body = {"triples": [["lift", "spatula"], ["dance", "spatula"]], "options": FAST}
+    answer = client.post("/v1/execute", json=body).json()
+    (ignored,) = answer["ignored"]
+    assert "dance" in ignored["reason"]
+    (step,) = answer["report"]["steps"]
+    (chain,) = step["chains"]
+    assert (chain["tool"], chain["object"]) == ("spatula", "world")
+
+
+def test_a_trajectory_is_recorded_when_asked(client):
+    body = {
+        "triples": [
+            ["point towards", "spatula", "oven"],
+            ["keep horizontal", "spatula"],
+            ["move next to", "spatula", "pancake"],
+        ],
+        "options": {**FAST, "record_every": 0.1},
+    }
+    (step,) = client.post("/v1/execute", json=body).json()["report"]["steps"]
+    times = step["trajectory"]["times"]
+    assert step["time"] > 0.2  # the approach takes a while from the scene's start pose
+    assert len(times) >= 2
+    assert times == sorted(times)
+    assert times[1] - times[0] == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize(
+    ("settings", "options", "what"),
+    [
+        ({}, {"step_timeout": 61.0}, "step_timeout"),
+        ({"min_dt": 0.01}, {"dt": 0.005}, "dt"),
+        ({"max_sim_time": 10.0}, {"step_timeout": 6.0}, "simulated time"),  # 2 steps × 6 s
+        ({"max_steps": 1}, {"step_timeout": 1.0}, "steps"),
+        ({"max_rank_samples": 4}, {"rank_samples": 5}, "rank_samples"),
+    ],
+)
+def test_requests_over_the_limits_are_refused_before_running(make_client, settings, options, what):
+    client = make_client(**settings)
+    body = {
+        "triples": [["lift", "spatula"], ["keep horizontal", "spatula"]],
+        "steps": [{"name": "a", "constraints": [0]}, {"name": "b", "constraints": [1]}],
+        "options": options,
+    }
+    problem = assert_problem(client.post("/v1/execute", json=body), 422, "limit-exceeded")
+    assert problem["what"] == what
+    assert problem["requested"] > problem["limit"] or what == "dt"
+    assert 'symbolink_executions_total{result="reached"}' not in client.get("/metrics").text
+
+
+def test_the_default_request_is_within_the_limits(make_client):
+    """4 steps × 60 s = 240 s is allowed by default; a fifth step is not."""
+    client = make_client()
+    four = {
+        "triples": [["lift", "spatula"]],
+        "steps": [{"name": f"s{i}", "constraints": [0]} for i in range(5)],
+    }
+    problem = assert_problem(client.post("/v1/execute", json=four), 422, "limit-exceeded")
+    assert problem["what"] == "steps" and problem["limit"] == 4
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"dt": 0},
+        {"dt": -1},
+        {"step_timeout": 0},
+        {"record_every": 0.0},
+        {"rank_samples": -1},
+        {"gain": 3},
+    ],
+)
+def test_invalid_options_are_422(client, options):
+    body = {"triples": [["lift", "spatula"]], "options": options}
+    assert_problem(client.post("/v1/execute", json=body), 422, "invalid-request")
+
+
+def test_a_robot_path_outside_the_folder_is_refused(client):
+    body = {"triples": [["lift", "spatula"]], "robot": "/etc/passwd", "options": FAST}
+    problem = assert_problem(client.post("/v1/execute", json=body), 422, "robot-not-allowed")
+    assert "lwr4_spatula.urdf" in problem["detail"]
+
+
+def test_a_robot_in_a_configured_folder_is_used(make_client, tmp_path):
+    from symbolink.controller import bundled_urdf_path
+
+    folder = tmp_path / "robots"
+    folder.mkdir()
+    (folder / "arm.urdf").write_bytes(bundled_urdf_path().read_bytes())
+    client = make_client(robots_dir=folder)
+    body = {"triples": [["lift", "spatula"]], "robot": "arm.urdf", "options": FAST}
+    response = client.post("/v1/execute", json=body)
+    assert response.status_code == 200, response.text
+    assert (
+        client.post("/v1/execute", json={**body, "robot": "../robots/arm.urdf"}).status_code == 422
+    )  # no way out of the folder, not even back into it
+
+
+def test_a_broken_urdf_in_the_folder_is_a_422(make_client, tmp_path):
+    folder = tmp_path / "robots"
+    folder.mkdir()
+    (folder / "broken.urdf").write_text("<robot name='x'><link name='a'></robot>")
+    client = make_client(robots_dir=folder)
+    body = {"triples": [["lift", "spatula"]], "robot": "broken.urdf", "options": FAST}
+    assert_problem(client.post("/v1/execute", json=body), 422, "invalid-robot")
+
+
+def test_an_inline_scene_is_used(client):
+    from symbolink.controller import bundled_scene_path
+
+    scene = json.loads(bundled_scene_path().read_text(encoding="utf-8"))
+    scene["name"] = "my kitchen"
+    body = {"triples": [["lift", "spatula"]], "scene": scene, "options": FAST}
+    response = client.post("/v1/execute", json=body)
+    assert response.status_code == 200, response.text
+    assert response.json()["report"]["scene"] == "my kitchen"
+    scene["robot"]["tool_frames"] = {}
+    problem = assert_problem(
+        client.post("/v1/execute", json={**body, "scene": scene}), 422, "invalid-scene"
+    )
+    assert "spatula" in problem["detail"]
+
+
+def test_an_execution_does_not_block_the_event_loop(kb, cache_dir):
+    """While an execution runs in its thread, /healthz is answered."""
+    app = create_app(Settings(cache_dir=cache_dir), knowledge=kb)
+    started = threading.Event()
+    release = threading.Event()
+
+    async def scenario() -> tuple[float, float]:
+        transport = httpx.ASGITransport(app=app)
+        client = httpx.AsyncClient(transport=transport, base_url="http://test")
+        async with app.router.lifespan_context(app), client as http:
+            original = app.state.services.runtime.scene
+
+            def slow_scene(inline):
+                started.set()
+                release.wait(timeout=10)
+                return original(inline)
+
+            app.state.services.runtime.scene = slow_scene
+            body = {"triples": [["lift", "spatula"]], "options": FAST}
+            execution = asyncio.create_task(http.post("/v1/execute", json=body))
+            deadline = time.perf_counter() + 10
+            while not started.is_set() and time.perf_counter() < deadline:
+                await asyncio.sleep(0.01)
+            assert started.is_set()
+            t0 = time.perf_counter()
+            health = await http.get("/healthz")
+            health_time = time.perf_counter() - t0
+            assert health.status_code == 200
+            assert not execution.done()  # answered while the execution is still running
+            release.set()
+            response = await execution
+            assert response.status_code == 200, response.text
+            return health_time, time.perf_counter() - t0
+
+    health_time, total = asyncio.run(scenario())
+    assert health_time < 1.0
+    assert total >= health_time
