@@ -58,8 +58,15 @@ class Range:
         return 0.0
 
     def to_wire(self) -> list[float | None]:
-        """``[lo, hi]`` with ``None`` for an unbounded end (JSON has no infinity)."""
-        return [None if self.lo == -INF else self.lo, None if self.hi == INF else self.hi]
+        """``[lo, hi]`` with ``None`` for an unbounded end (JSON has no infinity).
+
+        Bounds are rounded to 1e-12 of their unit so that interval arithmetic's float noise
+        (``-0.006500000000000001``) does not reach the wire.
+        """
+        return [
+            None if self.lo == -INF else round(self.lo, 12),
+            None if self.hi == INF else round(self.hi, 12),
+        ]
 
     @classmethod
     def from_wire(cls, pair: list[float | None] | tuple[float | None, float | None]) -> Range:

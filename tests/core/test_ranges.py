@@ -38,3 +38,7 @@ def test_distance_to_is_zero_inside_and_positive_outside():
     assert r.distance_to(0.3) == 0.0
     assert r.distance_to(1.5) == pytest.approx(0.5)
     assert r.distance_to(-3.0) == pytest.approx(2.0)
+
+
+def test_wire_bounds_carry_no_float_noise():
+    assert Range(-(0.005 + 0.0015), 0.1 + 0.2).to_wire() == [-0.0065, 0.3]
