@@ -6,6 +6,9 @@ world chain, ``height`` + ``distance`` on the pancake chain. The configurations 
 ones the controller itself visits while executing the step from several starts (a realistic
 mix: far from and close to the ranges, joint-limit term on and off).
 
+The table also splits ours by whether some joint is within the joint-limit activation
+distance (Eq. 4 active: the null-space projection needs one eigen-decomposition more).
+
 On the same model and the same configurations, one step of Pink (``pin-pink`` with
 ``solver="daqp"``): ``configuration.update(q)`` (its kinematics, as ours includes them) and
 ``pink.solve_ik`` with one ``FrameTask`` on the same tool frame (a six-row task; our three
@@ -153,8 +156,19 @@ def main() -> int:
     configuration.update(final)
     solve_only = time_calls(pink_solve, timed)
 
+    # ours split by whether some joint is inside an Eq. 4 band (joint-limit term in the null
+    # space: one eigen-decomposition more) — the two modes of its distribution
+    distance = controller.options.joint_limit_distance
+    in_band = np.array(
+        [
+            bool(((q < robot.q_lower + distance) | (q > robot.q_upper - distance)).any())
+            for q in timed
+        ]
+    )
     stats = {
         "ours (StepController.command)": percentiles(ours),
+        f"  no joint in a band ({(~in_band).mean():.0%})": percentiles(ours[~in_band]),
+        f"  some joint in a band ({in_band.mean():.0%})": percentiles(ours[in_band]),
         "pink update + solve_ik (daqp)": percentiles(theirs),
         "pink solve_ik only": percentiles(solve_only),
     }
@@ -183,6 +197,7 @@ def main() -> int:
                 "pink_solve_only_us": stats["pink solve_ik only"],
                 "ratio_median": round(ratio, 3),
                 "pink_failures": pink_failures,
+                "joint_limit_band_fraction": round(float(in_band.mean()), 3),
                 "baseline": "pink+daqp",
             }
         )

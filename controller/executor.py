@@ -22,6 +22,7 @@ the ``RobotModel``'s own ``base`` is not used here).
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -29,12 +30,12 @@ import numpy as np
 import pinocchio as pin
 from symbolink.core import LINEAR_AXES, ConstraintSet, LinkageConstraint, Translation
 
+from .batch import ChainBatch
 from .contact import SpringContact, chain_forces
 from .errors import ControllerError
 from .joint_limits import JointLimitAvoidance, joint_limit_velocity
-from .linkage import linkage_values, linkage_values_and_jacobian
+from .linkage import linkage_values
 from .monitoring import ChainKey, StepMonitor, constraint_label
-from .range_control import range_spec
 from .rank_test import rank_conflict
 from .report import (
     AxisReport,
@@ -47,7 +48,13 @@ from .report import (
 )
 from .robot_model import RobotModel
 from .scene import Pose, Scene
-from .solver import TaskLevel, _keep, clamp_to_position_limits, scale_to_velocity_limits, solve
+from .solver import (
+    TaskLevel,
+    clamp_to_position_limits,
+    scale_to_velocity_limits,
+    solve,
+    solve_rows,
+)
 from .task import ChainState, ChainTask
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -64,6 +71,8 @@ class ExecutionOptions:
     * ``joint_limit_distance`` d [rad] and ``joint_limit_velocity`` h [rad/s] of Eq. 4.
     * ``linear_tolerance`` [m], ``angular_tolerance`` [rad], ``force_tolerance`` [N]/[N m] of
       the completion test (and of monitoring).
+    * ``force_margin`` [N]/[N m]: how far inside a force range Eq. 3 aims (at most half its
+      width), so the force enters the range instead of creeping up to its end.
     * ``contact_stiffness`` k [N/m] of contact surfaces that give none.
     * ``seed`` of the rank test's random configurations; ``rank_samples`` per step (0 = off);
       ``rank_tolerance`` its relative singular-value threshold.
@@ -88,6 +97,7 @@ class ExecutionOptions:
     rank_samples: int = 5
     rank_tolerance: float = 1e-6
     record_every: float | None = None
+    force_margin: float = 1.0
 
     def __post_init__(self) -> None:
         positive = {
@@ -108,6 +118,7 @@ class ExecutionOptions:
             "linear_tolerance": self.linear_tolerance,
             "angular_tolerance": self.angular_tolerance,
             "force_tolerance": self.force_tolerance,
+            "force_margin": self.force_margin,
         }
         for name, value in positive.items():
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
@@ -146,19 +157,23 @@ class _Chain:
 class StepController:
     """The controller of one step: :meth:`command` is one control cycle.
 
-    Chains are stored by priority level (level 0 first); their rows are stacked into
-    preallocated arrays. Pinocchio's kinematics run once per cycle
-    (``computeJointJacobians`` + ``updateFramePlacements``, then ``getFrameJacobian`` per tool
-    frame); frame ids, object poses and rotation blocks are precomputed.
+    Chains are stored by priority level (level 0 first); their rows are stacked. Pinocchio's
+    kinematics run once per cycle (``computeJointJacobians``, then ``getFrameJacobian`` per
+    tool frame, which also places that frame); frame ids, object poses and rotation blocks are
+    precomputed.
 
-    ``fast=True`` (the default) evaluates the chains and the solver in a fused form that does
-    the same arithmetic as :meth:`symbolink.controller.task.ChainTask.evaluate`,
-    :func:`~symbolink.controller.solver.solve` (single level, no active joint-limit term),
-    :func:`~symbolink.controller.solver.scale_to_velocity_limits` and
-    :func:`~symbolink.controller.solver.clamp_to_position_limits` without re-validating their
-    inputs every cycle (inputs are checked once, here). ``fast=False`` calls those functions
-    as they are — the reference the tests compare the fast path against. Chains with a force
-    range always go through ``ChainTask.evaluate``.
+    ``fast=True`` (the default) does the arithmetic of
+    :meth:`symbolink.controller.task.ChainTask.evaluate`, :func:`~.solver.solve`,
+    :func:`~.solver.scale_to_velocity_limits` and :func:`~.solver.clamp_to_position_limits`
+    without re-validating their inputs every cycle (they are checked once, here), in a fused
+    form: all chains in one :class:`~symbolink.controller.batch.ChainBatch` pass; one priority
+    level with damping > 0 solved by :func:`~.solver.solve_rows` through the smaller Gram
+    matrix, its eigen-decomposition only while some joint is inside an Eq. 4 band; the
+    position clamp only on joints within one full-speed cycle of a limit (it cannot change any
+    other). Several levels, or damping 0, go through :func:`~.solver.solve`. Chains with a
+    force range go through ``ChainTask.evaluate``. The per-row arrays behind :attr:`states`
+    are written only when asked for. ``fast=False`` calls the reference functions as they are
+    — what the tests compare the fast path against.
     """
 
     def __init__(
@@ -188,6 +203,7 @@ class StepController:
         self._q_upper = robot.q_upper
         self._v_max = robot.velocity_limit
         self._inverse_v_max = 1.0 / self._v_max
+        self._inverse_v_max_list = self._inverse_v_max.tolist()
         self._activation_lower = self._q_lower + opts.joint_limit_distance
         self._activation_upper = self._q_upper - opts.joint_limit_distance
         self._inverse_dt = 1.0 / opts.dt
@@ -215,6 +231,7 @@ class StepController:
                 linear_tolerance=opts.linear_tolerance,
                 angular_tolerance=opts.angular_tolerance,
                 force_tolerance=opts.force_tolerance,
+                force_margin=opts.force_margin,
             )
             contacts: tuple[SpringContact, ...] = ()
             if constraint.has_force:
@@ -256,6 +273,12 @@ class StepController:
             for a, b in levels
         )
 
+        # the stacked per-row arrays; after a fast evaluation they are written only when asked
+        # for (``_values_current``, ``_arrays_current``)
+        object_poses = [(c.rotation_t.T, c.position) for c in chains]
+        self._batch = ChainBatch(
+            [c.task for c in chains], object_poses, [c.slot for c in chains], nq
+        )
         rows = 6 * len(chains)
         self._values = np.zeros(rows)
         self._jacobian = np.zeros((rows, nq))
@@ -263,49 +286,62 @@ class StepController:
         self._weights = np.zeros(rows)
         self._satisfied = np.ones(rows, dtype=bool)
         self._offset = np.zeros(rows)
+        self._values_current = self._arrays_current = True
         self._complete = rows == 0
-        self._tool_rotation = [np.eye(3) for _ in frame_ids]
-        self._tool_position = [np.zeros(3) for _ in frame_ids]
+        self._oMf = self._data.oMf
+        self._tool_pose = [np.eye(4) for _ in frame_ids]
         self._tool_jacobian = [np.zeros((6, nq)) for _ in frame_ids]
         self._forces: list[np.ndarray | None] = [None] * len(chains)
-        if chains:
-            # the chains' ranges stacked into one checked RangeSpec (margins already effective)
-            tasks = [c.task for c in chains]
-            self._spec = range_spec(
-                np.concatenate([t.spec.lo for t in tasks]),
-                np.concatenate([t.spec.hi for t in tasks]),
-                np.concatenate([t.spec.margin for t in tasks]),
-                np.concatenate([t.spec.angular for t in tasks]),
-            )
-            self._importance = np.concatenate([t.importance for t in tasks])
-            self._gain = np.concatenate([t.gain for t in tasks]) * self._importance
-            tolerance = np.concatenate(
-                [np.where(t.spec.angular, t.angular_tolerance, t.linear_tolerance) for t in tasks]
-            )
-            self._satisfied_lo = self._spec.lo - tolerance
-            self._satisfied_hi = self._spec.hi + tolerance
-            self._unimportant = self._importance <= 0
+        # several levels or no damping: the general solver on the stacked arrays
+        self._general = len(self._levels) > 1 or opts.damping == 0
+        self._damping = opts.damping
         self._joint_limits = JointLimitAvoidance(
             self._q_lower, self._q_upper, opts.joint_limit_distance, opts.joint_limit_velocity
         )
+        # per joint, as floats: the ends of the Eq. 4 bands, and how close to a limit a joint
+        # must be for the position clamp to act at all (|q̇| <= v_max after the scaling)
+        self._bands = tuple(
+            zip(self._activation_lower.tolist(), self._activation_upper.tolist(), strict=True)
+        )
+        reach = self._v_max * opts.dt * (1.0 + 1e-6)
+        self._limit_terms = tuple(
+            zip(
+                self._activation_lower.tolist(),
+                self._q_lower.tolist(),
+                self._q_upper.tolist(),
+                self._joint_limits.activation_distance.tolist(),
+                self._joint_limits._scale.tolist(),
+                (self._q_lower + reach).tolist(),
+                (self._q_upper - reach).tolist(),
+                strict=True,
+            )
+        )
+        # the clamp can act away from the bands too when one cycle at full speed is longer
+        self._clamp_always = not bool((opts.joint_limit_distance >= reach).all())
         self._states: tuple[ChainState, ...] | None = None
 
     # -- one cycle ------------------------------------------------------------------------------
     def _kinematics(self, q: np.ndarray) -> None:
-        model, data = self._model, self._data
+        # computeJointJacobians runs the forward kinematics of the joints; getFrameJacobian
+        # places its frame (data.oMf[fid]) before it returns the frame's Jacobian
+        model, data, oMf = self._model, self._data, self._oMf
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         for slot, fid in enumerate(self._frame_ids):
-            placement = data.oMf[fid]
-            self._tool_rotation[slot] = placement.rotation
-            self._tool_position[slot] = placement.translation
             self._tool_jacobian[slot] = pin.getFrameJacobian(model, data, fid, _LWA)
+            self._tool_pose[slot] = oMf[fid].homogeneous
+
+    def _relative_pose(self, chain: _Chain) -> tuple[np.ndarray, np.ndarray]:
+        """``(R_O_T, p_O_T [m])`` of ``chain``'s tool in its object's frame, this cycle."""
+        pose = self._tool_pose[chain.slot]
+        rotation = chain.rotation_t @ pose[:3, :3]
+        position = chain.rotation_t @ (pose[:3, 3] - chain.position)
+        return rotation, position
 
     def _measure_force(self, index: int, rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
         chain = self.chains[index]
         if not chain.contacts:
             return np.zeros(6)
-        position_base = self._tool_position[chain.slot]
+        position_base = self._tool_pose[chain.slot][:3, 3]
         force_base = np.zeros(3)
         for contact in chain.contacts:
             force_base -= contact.force_on_tool(position_base)
@@ -315,50 +351,51 @@ class StepController:
             chain.constraint.linkage, rotation, position, chain.rotation_t.T, force_base
         )
 
+    def _evaluate_force_chain(self, index: int) -> None:
+        chain = self.chains[index]
+        rotation, position = self._relative_pose(chain)
+        force = self._measure_force(index, rotation, position)
+        self._forces[index] = force
+        relative = chain.block @ self._tool_jacobian[chain.slot]
+        self._store(chain.rows, chain.task.evaluate(rotation, position, relative, force))
+
     def _evaluate_reference(self) -> None:
         for index, chain in enumerate(self.chains):
-            rotation = chain.rotation_t @ self._tool_rotation[chain.slot]
-            position = chain.rotation_t @ (self._tool_position[chain.slot] - chain.position)
+            if chain.constraint.has_force:
+                self._evaluate_force_chain(index)
+                continue
+            rotation, position = self._relative_pose(chain)
             jacobian = chain.block @ self._tool_jacobian[chain.slot]
-            has_force = chain.constraint.has_force
-            force = self._measure_force(index, rotation, position) if has_force else None
-            self._forces[index] = force
-            self._store(chain.rows, chain.task.evaluate(rotation, position, jacobian, force))
+            self._store(chain.rows, chain.task.evaluate(rotation, position, jacobian, None))
+        self._values_current = self._arrays_current = True
         self._complete = bool(self._satisfied.all())
 
-    def _evaluate_fast(self) -> None:
-        values, jacobian = self._values, self._jacobian
-        tool_rotation, tool_position = self._tool_rotation, self._tool_position
-        tool_jacobian = self._tool_jacobian
-        for chain in self.chains:
-            slot = chain.slot
-            rotation = chain.rotation_t @ tool_rotation[slot]
-            position = chain.rotation_t @ (tool_position[slot] - chain.position)
-            chain_values, linkage_jacobian = linkage_values_and_jacobian(
-                chain.task.linkage, rotation, position
-            )
-            values[chain.rows] = chain_values
-            np.matmul(linkage_jacobian, chain.block @ tool_jacobian[slot], out=jacobian[chain.rows])
-        # Eq. 2a/2b and the completion test over all stacked axes at once (as ChainTask.evaluate)
-        spec = self._spec
-        measured = spec.measure(values)
-        self._velocity[:] = spec.velocity(measured, self._gain)
-        np.multiply(spec.weight(measured), self._importance, out=self._weights)
-        satisfied = self._satisfied
-        np.logical_and(
-            measured >= self._satisfied_lo, measured <= self._satisfied_hi, out=satisfied
+    def _fill_values(self) -> None:
+        """The values of the last fast evaluation, written into the stacked array."""
+        if not self._values_current:
+            self._batch.fill_values(self._values)
+            self._values_current = True
+
+    def _fill_arrays(self) -> None:
+        """All per-row arrays of the last fast evaluation (force chains: ``ChainTask.evaluate``)."""
+        if self._arrays_current:
+            return
+        self._batch.fill(
+            self._values, self._jacobian, self._velocity, self._weights, self._satisfied
         )
-        np.logical_or(satisfied, self._unimportant, out=satisfied)
+        for index in self._force_chains:
+            self._evaluate_force_chain(index)
+        self._values_current = self._arrays_current = True
+
+    def _evaluate_fast(self) -> None:
+        batch = self._batch
+        batch.evaluate(self._tool_pose, self._tool_jacobian)
+        self._values_current = self._arrays_current = False
         if self._force_chains:
-            for index in self._force_chains:
-                chain = self.chains[index]
-                rotation = chain.rotation_t @ tool_rotation[chain.slot]
-                position = chain.rotation_t @ (tool_position[chain.slot] - chain.position)
-                force = self._measure_force(index, rotation, position)
-                self._forces[index] = force
-                relative = chain.block @ tool_jacobian[chain.slot]
-                self._store(chain.rows, chain.task.evaluate(rotation, position, relative, force))
-        self._complete = bool(satisfied.all())
+            self._fill_arrays()
+            self._complete = bool(self._satisfied.all())
+        else:
+            self._complete = batch.complete
 
     def _store(self, rows: slice, state: ChainState) -> None:
         self._values[rows] = state.values
@@ -379,8 +416,7 @@ class StepController:
             return q
         return self.robot.check_configuration(q)
 
-    def evaluate(self, q: np.ndarray) -> tuple[ChainState, ...]:
-        """Every chain's state at ``q`` [rad] (values, task Jacobian, desired ẏ, weights)."""
+    def _evaluate(self, q: np.ndarray) -> np.ndarray:
         q = self._checked(q)
         self._kinematics(q)
         self._states = None
@@ -390,6 +426,11 @@ class StepController:
             self._evaluate_fast()
         else:
             self._evaluate_reference()
+        return q
+
+    def evaluate(self, q: np.ndarray) -> tuple[ChainState, ...]:
+        """Every chain's state at ``q`` [rad] (values, task Jacobian, desired ẏ, weights)."""
+        self._evaluate(q)
         return self.states
 
     def command(self, q: np.ndarray) -> np.ndarray:
@@ -398,71 +439,96 @@ class StepController:
         Within the velocity limits, and such that ``q + q̇ dt`` stays within the position
         limits. After the call, :attr:`states` and :attr:`complete` describe ``q``.
         """
-        q = self._checked(q)
-        self._kinematics(q)
-        self._states = None
-        opts = self.options
-        if not self.chains:
-            self._complete = True
-        elif self.fast:
-            self._evaluate_fast()
-        else:
-            self._evaluate_reference()
+        q = self._evaluate(q)
         if not self.fast:
+            return self._command_reference(q)
+        values = q.tolist()
+        secondary, clamp = None, ()
+        for value, (lower, upper) in zip(values, self._bands, strict=True):
+            if value < lower or value > upper:  # some joint in an Eq. 4 band
+                secondary, clamp = self._limit_velocity(values)
+                break
+        if self._general:
+            self._fill_arrays()
             levels = [
                 TaskLevel(self._jacobian[a:b], self._velocity[a:b], self._weights[a:b])
                 for a, b in self._levels
             ]
-            secondary = joint_limit_velocity(
-                q,
-                self._q_lower,
-                self._q_upper,
-                opts.joint_limit_distance,
-                opts.joint_limit_velocity,
-            )
-            qdot = solve(levels, self.nq, secondary, opts.damping)
-            qdot = scale_to_velocity_limits(qdot, self._v_max)
-            return clamp_to_position_limits(q, qdot, self._q_lower, self._q_upper, opts.dt)
-
-        near_limit = (q < self._activation_lower).any() or (q > self._activation_upper).any()
-        if len(self._levels) == 1 and opts.damping > 0:
-            # solve() for one level, damped: q̇ = (AᵀA + λ²I)⁻¹ Aᵀ W ẏ with A = W J, plus the
-            # joint-limit term projected into the null space of A (Eq. 5, solver's projector)
-            weights = self._weights
-            rows = weights[:, None] * self._jacobian
-            damping_sq = opts.damping * opts.damping
-            if not rows.any():
-                qdot = self._joint_limits(q) if near_limit else np.zeros(self.nq)
-            elif not near_limit:
-                hessian = rows.T @ rows
-                hessian.flat[:: self.nq + 1] += damping_sq
-                qdot = np.linalg.solve(hessian, rows.T @ (weights * self._velocity))
-            else:
-                eigenvalues, vectors = np.linalg.eigh(rows.T @ rows)
-                target = vectors.T @ (rows.T @ (weights * self._velocity))
-                keep = _keep(eigenvalues, opts.damping)
-                secondary = vectors.T @ self._joint_limits(q)
-                qdot = vectors @ (target / (eigenvalues + damping_sq) + keep * secondary)
+            qdot = solve(levels, self.nq, secondary, self._damping)
         else:
-            levels = [
-                TaskLevel(self._jacobian[a:b], self._velocity[a:b], self._weights[a:b])
-                for a, b in self._levels
-            ]
-            secondary = self._joint_limits(q) if near_limit else None
-            qdot = solve(levels, self.nq, secondary, opts.damping)
-        # scale_to_velocity_limits, then clamp_to_position_limits
-        ratio = (np.abs(qdot) * self._inverse_v_max).max()
+            # the one level's rows of weight > 0, A = W J and b = W ẏ, solved through the
+            # smaller Gram matrix (solver.solve_rows equals solver.solve here)
+            if self._force_chains:
+                weights = self._weights
+                active = np.flatnonzero(weights)
+                rows = self._jacobian[active] * weights[active, None]
+                target = weights[active] * self._velocity[active]
+            else:
+                rows, target = self._batch.rows, self._batch.targets
+            qdot = solve_rows(rows, target, self._damping, secondary)
+        # scale_to_velocity_limits, then clamp_to_position_limits: it can only act on the joints
+        # within one full-speed cycle of a limit (``clamp``: index, lowest, highest [rad/s])
+        ratio = max(map(operator.mul, map(abs, qdot.tolist()), self._inverse_v_max_list))
         if ratio > 1.0:
-            qdot = qdot / ratio
-        lowest = np.minimum((self._q_lower - q) * self._inverse_dt, 0.0)
-        highest = np.maximum((self._q_upper - q) * self._inverse_dt, 0.0)
-        return np.minimum(np.maximum(qdot, lowest), highest)
+            qdot /= ratio
+        if self._clamp_always:
+            lowest = np.minimum((self._q_lower - q) * self._inverse_dt, 0.0)
+            highest = np.maximum((self._q_upper - q) * self._inverse_dt, 0.0)
+            return np.minimum(np.maximum(qdot, lowest), highest)
+        for joint, lowest, highest in clamp:
+            velocity = qdot[joint]
+            if velocity < lowest:
+                qdot[joint] = lowest
+            elif velocity > highest:
+                qdot[joint] = highest
+        return qdot
+
+    def _limit_velocity(
+        self, values: list[float]
+    ) -> tuple[np.ndarray, list[tuple[int, float, float]]]:
+        """Eq. 4 at ``values`` [rad] (the arithmetic of ``JointLimitAvoidance``), and the joints
+        within one full-speed cycle of a limit, with the velocity bounds [rad/s] of
+        ``clamp_to_position_limits`` (the clamp cannot change any other joint)."""
+        out = []
+        clamp = []
+        inverse_dt = self._inverse_dt
+        for joint, (value, terms) in enumerate(zip(values, self._limit_terms, strict=True)):
+            lower_band, lower, upper, d, scale, lowest, highest = terms
+            below = lower_band - value  # (q_lo + d) − q
+            below = 0.0 if below < 0.0 else (d if below > d else below)
+            above = value - upper + d
+            above = 0.0 if above < 0.0 else (d if above > d else above)
+            out.append(scale * (below * below - above * above))
+            if value < lowest or value > highest:
+                low = (lower - value) * inverse_dt
+                high = (upper - value) * inverse_dt
+                clamp.append((joint, low if low < 0.0 else 0.0, high if high > 0.0 else 0.0))
+        return np.array(out), clamp
+
+    def _command_reference(self, q: np.ndarray) -> np.ndarray:
+        """The cycle through the checked reference functions (``fast=False``)."""
+        opts = self.options
+        levels = [
+            TaskLevel(self._jacobian[a:b], self._velocity[a:b], self._weights[a:b])
+            for a, b in self._levels
+        ]
+        secondary = joint_limit_velocity(
+            q,
+            self._q_lower,
+            self._q_upper,
+            opts.joint_limit_distance,
+            opts.joint_limit_velocity,
+        )
+        qdot = solve(levels, self.nq, secondary, opts.damping)
+        qdot = scale_to_velocity_limits(qdot, self._v_max)
+        return clamp_to_position_limits(q, qdot, self._q_lower, self._q_upper, opts.dt)
 
     # -- what the last cycle saw ------------------------------------------------------------------
     @property
     def states(self) -> tuple[ChainState, ...]:
         """The chains' states at the configuration last evaluated (copies, in chain order)."""
         if self._states is None:
+            self._fill_arrays()
             self._states = tuple(
                 ChainState(
                     values=self._values[c.rows].copy(),
@@ -488,10 +554,12 @@ class StepController:
 
     def chain_values(self, index: int) -> np.ndarray:
         """The six values [m]/[rad] of chain ``index`` at the last evaluated configuration."""
+        self._fill_values()
         return self._values[self.chains[index].rows]
 
     def values_by_key(self) -> dict[ChainKey, np.ndarray]:
         """The last values of each chain by (tool, object, linkage), for monitoring."""
+        self._fill_values()
         return {chain.key: self._values[chain.rows] for chain in self.chains}
 
     # -- Eq. 7 ----------------------------------------------------------------------------------
@@ -778,8 +846,9 @@ class _MonitorAdapter:
             if force is not None
         }
         if self._extra:
-            data = controller._data
+            model, data = controller._model, controller._data
             for key, (fid, (rotation, position)) in self._extra.items():
+                pin.updateFramePlacement(model, data, fid)  # joints are placed by the cycle
                 placement = data.oMf[fid]
                 values[key] = linkage_values(
                     key[2],

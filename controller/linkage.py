@@ -59,10 +59,6 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 
-def _wrap(angle: float) -> float:
-    return _PI - (_PI - angle) % _TWO_PI
-
-
 def _check_pose(rotation: object, translation: object) -> tuple[np.ndarray, np.ndarray]:
     rotation = np.asarray(rotation, dtype=float)
     translation = np.asarray(translation, dtype=float)
@@ -91,79 +87,113 @@ def _check_linkage(linkage: object) -> Linkage:
         ) from None
 
 
-def _analyse(linkage: Linkage, rotation: np.ndarray, translation: np.ndarray) -> tuple:
-    """Shared part of values and Jacobian: (values tuple, cos θ, sin θ, ρ, a, b, c)."""
-    px, py, pz = float(translation[0]), float(translation[1]), float(translation[2])
-    if linkage is Linkage.CYLINDRICAL:
+# Flat indices (row * 6 + column) of the nonzero entries of the 6x6 linkage Jacobian, in the
+# order in which :func:`pose_terms` returns them after the six values.
+JACOBIAN_ENTRIES = {
+    Linkage.CYLINDRICAL: (0, 1, 6, 7, 14, 21, 22, 24, 25, 27, 28, 29, 33, 34),
+    Linkage.CARTESIAN: (0, 7, 14, 21, 22, 27, 28, 29, 33, 34),
+}
+
+
+def pose_terms(
+    cylindrical: bool,
+    r00: float,
+    r10: float,
+    r20: float,
+    r21: float,
+    r22: float,
+    px: float,
+    py: float,
+    pz: float,
+) -> tuple[float, ...]:
+    """The six values and the nonzero Jacobian entries of one chain, from plain floats.
+
+    ``r..`` are the entries of ``R_O_T`` it depends on, ``px, py, pz`` = ``p_O_T`` [m]. Returns
+    the six values (order ``Linkage.axes``) followed by the Jacobian entries at the flat indices
+    :data:`JACOBIAN_ENTRIES` of the linkage. Not checked: the control loop's scalar kernel,
+    shared by :func:`linkage_values_and_jacobian` and the executor's batched cycle.
+    """
+    if cylindrical:
         distance = math.hypot(px, py)
         theta = math.atan2(py, px)
         ct, st = math.cos(theta), math.sin(theta)
         # R_B_T = R_O_B^T R_O_T with R_O_B = Rz(theta + pi); R_O_B^T = [[-c,-s,0],[s,-c,0],[0,0,1]]
-        r = rotation
-        m00 = -ct * r[0, 0] - st * r[1, 0]
-        m10 = st * r[0, 0] - ct * r[1, 0]
-        m20 = r[2, 0]
-        m21 = r[2, 1]
-        m22 = r[2, 2]
+        m00 = -ct * r00 - st * r10
+        m10 = st * r00 - ct * r10
     else:
-        distance = 0.0
-        theta = 0.0
-        ct, st = 1.0, 0.0
-        m00, m10, m20 = rotation[0, 0], rotation[1, 0], rotation[2, 0]
-        m21, m22 = rotation[2, 1], rotation[2, 2]
+        m00, m10 = r00, r10
     pitch = math.atan2(m10, m00)
-    roll = math.atan2(-m20, math.hypot(m00, m10))
-    yaw = math.atan2(m21, m22)
-    if linkage is Linkage.CYLINDRICAL:
-        values = (_wrap(theta), distance, pz, roll, _wrap(pitch), _wrap(yaw))
-    else:
-        values = (px, py, pz, roll, _wrap(pitch), _wrap(yaw))
-    return values, ct, st, distance, pitch, roll
-
-
-def _jacobian(
-    linkage: Linkage, ct: float, st: float, distance: float, pitch: float, roll: float
-) -> np.ndarray:
-    jac = np.zeros((6, 6))
+    roll = math.atan2(-r20, math.hypot(m00, m10))
+    yaw = math.atan2(r21, r22)
     ca, sa = math.cos(pitch), math.sin(pitch)
     cb = max(math.cos(roll), COS_ROLL_EPSILON)
     tb = math.sin(roll) / cb
+    # pitch, roll and yaw wrapped to (-pi, pi] (roll already lies in [-pi/2, pi/2])
+    wrapped_pitch = _PI - (_PI - pitch) % _TWO_PI
+    wrapped_yaw = _PI - (_PI - yaw) % _TWO_PI
     # Euler-rate inverse for Rz(a) Ry(b) Rx(c), w.r.t. the angular velocity expressed in B:
     #   a' = (ca tb) wx + (sa tb) wy + wz,   b' = -sa wx + ca wy,   c' = (ca/cb) wx + (sa/cb) wy
-    if linkage is Linkage.CYLINDRICAL:
+    if cylindrical:
         rho = max(distance, DISTANCE_EPSILON)
         # angle' = (-sin th vx + cos th vy) / rho; distance' = cos th vx + sin th vy; height' = vz
-        jac[0, 0] = -st / rho
-        jac[0, 1] = ct / rho
-        jac[1, 0] = ct
-        jac[1, 1] = st
-        jac[2, 2] = 1.0
+        j00 = -st / rho
+        j01 = ct / rho
         # w_B = R_O_B^T (w - angle' z): x_B = -c wx - s wy, y_B = s wx - c wy, z_B = wz - angle'
-        # so (x_B, y_B) = ((-c, -s), (s, -c)) (wx, wy)
+        # so (x_B, y_B) = ((-c, -s), (s, -c)) (wx, wy); pitch gets -angle' through w_B.z
         ux0, ux1 = -ct, -st  # row of w_B.x w.r.t. (wx, wy)
         uy0, uy1 = st, -ct  # row of w_B.y w.r.t. (wx, wy)
-        # roll
-        jac[3, 3] = -sa * ux0 + ca * uy0
-        jac[3, 4] = -sa * ux1 + ca * uy1
-        # pitch (gets -angle' through w_B.z)
-        jac[4, 3] = tb * (ca * ux0 + sa * uy0)
-        jac[4, 4] = tb * (ca * ux1 + sa * uy1)
-        jac[4, 5] = 1.0
-        jac[4, 0] = -jac[0, 0]
-        jac[4, 1] = -jac[0, 1]
-        # yaw
-        jac[5, 3] = (ca * ux0 + sa * uy0) / cb
-        jac[5, 4] = (ca * ux1 + sa * uy1) / cb
-    else:
-        jac[0, 0] = jac[1, 1] = jac[2, 2] = 1.0
-        jac[3, 3] = -sa
-        jac[3, 4] = ca
-        jac[4, 3] = ca * tb
-        jac[4, 4] = sa * tb
-        jac[4, 5] = 1.0
-        jac[5, 3] = ca / cb
-        jac[5, 4] = sa / cb
-    return jac
+        return (
+            _PI - (_PI - theta) % _TWO_PI,
+            distance,
+            pz,
+            roll,
+            wrapped_pitch,
+            wrapped_yaw,
+            j00,
+            j01,
+            ct,
+            st,
+            1.0,
+            -sa * ux0 + ca * uy0,
+            -sa * ux1 + ca * uy1,
+            -j00,
+            -j01,
+            tb * (ca * ux0 + sa * uy0),
+            tb * (ca * ux1 + sa * uy1),
+            1.0,
+            (ca * ux0 + sa * uy0) / cb,
+            (ca * ux1 + sa * uy1) / cb,
+        )
+    return (
+        px,
+        py,
+        pz,
+        roll,
+        wrapped_pitch,
+        wrapped_yaw,
+        1.0,
+        1.0,
+        1.0,
+        -sa,
+        ca,
+        ca * tb,
+        sa * tb,
+        1.0,
+        ca / cb,
+        sa / cb,
+    )
+
+
+def _terms(linkage: Linkage, rotation: np.ndarray, translation: np.ndarray) -> tuple[float, ...]:
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = rotation.tolist()
+    px, py, pz = translation.tolist()
+    return pose_terms(linkage is Linkage.CYLINDRICAL, r00, r10, r20, r21, r22, px, py, pz)
+
+
+def _jacobian(linkage: Linkage, terms: tuple[float, ...]) -> np.ndarray:
+    jac = np.zeros(36)
+    jac[list(JACOBIAN_ENTRIES[linkage])] = terms[6:]
+    return jac.reshape(6, 6)
 
 
 def linkage_values(linkage: Linkage, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
@@ -174,7 +204,7 @@ def linkage_values(linkage: Linkage, rotation: np.ndarray, translation: np.ndarr
     """
     linkage = _check_linkage(linkage)
     rotation, translation = _check_pose(rotation, translation)
-    return np.array(_analyse(linkage, rotation, translation)[0])
+    return np.array(_terms(linkage, rotation, translation)[:6])
 
 
 def linkage_jacobian(linkage: Linkage, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
@@ -184,8 +214,7 @@ def linkage_jacobian(linkage: Linkage, rotation: np.ndarray, translation: np.nda
     """
     linkage = _check_linkage(linkage)
     rotation, translation = _check_pose(rotation, translation)
-    _, ct, st, distance, pitch, roll = _analyse(linkage, rotation, translation)
-    return _jacobian(linkage, ct, st, distance, pitch, roll)
+    return _jacobian(linkage, _terms(linkage, rotation, translation))
 
 
 def linkage_values_and_jacobian(
@@ -194,8 +223,8 @@ def linkage_values_and_jacobian(
     """:func:`linkage_values` and :func:`linkage_jacobian` in one pass (the control loop's)."""
     linkage = _check_linkage(linkage)
     rotation, translation = _check_pose(rotation, translation)
-    values, ct, st, distance, pitch, roll = _analyse(linkage, rotation, translation)
-    return np.array(values), _jacobian(linkage, ct, st, distance, pitch, roll)
+    terms = _terms(linkage, rotation, translation)
+    return np.array(terms[:6]), _jacobian(linkage, terms)
 
 
 def _rz(angle: float) -> np.ndarray:

@@ -25,6 +25,7 @@ used and the projectors cut exactly at σ = 1e-6 · max(1, σ_max).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -39,6 +40,34 @@ _TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RA
 #: Relative singular-value cut of the projectors when damping = 0 (the Gram matrix squares σ,
 #: so rounding leaves null directions at σ ~ 1e-8 · σ_max).
 _EXACT_CUT = 1e-6
+
+try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
+    from numpy.linalg import _umath_linalg
+
+    _SOLVE = _umath_linalg.solve1
+    _EIGH = _umath_linalg.eigh_lo
+except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
+    _SOLVE = _EIGH = None
+
+
+def spd_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``matrix⁻¹ vector`` for a symmetric positive definite float64 ``matrix`` (n, n), unchecked.
+
+    The same LAPACK routine as :func:`numpy.linalg.solve`, called directly when available.
+    """
+    if _SOLVE is None:  # pragma: no cover
+        return np.linalg.solve(matrix, vector)
+    return _SOLVE(matrix, vector, signature="dd->d")
+
+
+def symmetric_eigh(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ascending eigenvalues and eigenvectors (columns) of a symmetric float64 ``matrix``.
+
+    :func:`numpy.linalg.eigh` (lower triangle), called directly when available; unchecked.
+    """
+    if _EIGH is None:  # pragma: no cover
+        return np.linalg.eigh(matrix)
+    return _EIGH(matrix, signature="d->dd")
 
 
 class TaskLevel(NamedTuple):
@@ -162,6 +191,63 @@ def solve(
     if secondary is not None:
         qdot += projector @ secondary
     return qdot
+
+
+@functools.lru_cache(maxsize=64)
+def _damping_matrix(size: int, damping_sq: float) -> np.ndarray:
+    """``λ² I`` (size, size), read-only, cached."""
+    matrix = damping_sq * np.eye(size)
+    matrix.flags.writeable = False
+    return matrix
+
+
+def solve_rows(
+    rows: np.ndarray,
+    target: np.ndarray,
+    damping: float,
+    secondary: np.ndarray | None = None,
+) -> np.ndarray:
+    """One damped level from its weighted rows ``A = W J`` (m, nq) and targets ``b = W ẏ`` (m,).
+
+    The same q̇ [rad/s] (nq,) as ``solve([TaskLevel(J, ẏ, w)], nq, secondary, damping)`` for
+    ``damping`` λ > 0, computed through the smaller of the two Gram matrices: with m <= nq,
+    ``q̇ = Aᵀ (AAᵀ + λ²I)⁻¹ b`` (the same vector as ``(AᵀA + λ²I)⁻¹ Aᵀ b``), and the null-space
+    projection of ``secondary`` (Eq. 5) from the m×m eigen-decomposition ``AAᵀ = U E Uᵀ``:
+    ``P = I − Aᵀ U diag((1 − keep(E)) / E) Uᵀ A``, the projector :func:`solve` builds from the
+    nq×nq Gram matrix (its directions of σ = 0 are kept whole; see the module docstring for the
+    taper ``keep``). Without ``secondary`` there is no eigen-decomposition, only one solve.
+
+    The control loop's fast path: nothing is checked, and rows of weight 0 should be left out
+    (they change nothing but the cost).
+    """
+    m, nq = rows.shape
+    if m == 0:
+        return np.zeros(nq) if secondary is None else secondary.copy()
+    damping_sq = damping * damping
+    if m <= nq:
+        if secondary is None:
+            gram = rows @ rows.T
+            gram += _damping_matrix(m, damping_sq)
+            return spd_solve(gram, target) @ rows
+        eigenvalues, vectors = symmetric_eigh(rows @ rows.T)
+        if eigenvalues[0] >= (BLOCK_RATIO * damping) ** 2:  # every direction blocked exactly
+            release = 1.0 / eigenvalues
+        else:
+            release = (1.0 - _keep(eigenvalues, damping)) / np.maximum(eigenvalues, damping_sq)
+        rotated = vectors.T @ rows  # Uᵀ A
+        coordinates = (target @ vectors) / (eigenvalues + damping_sq)
+        coordinates -= release * (rotated @ secondary)
+        qdot = coordinates @ rotated
+        qdot += secondary
+        return qdot
+    rhs = target @ rows
+    if secondary is None:
+        gram = rows.T @ rows
+        gram += _damping_matrix(nq, damping_sq)
+        return spd_solve(gram, rhs)
+    eigenvalues, vectors = symmetric_eigh(rows.T @ rows)
+    keep = _keep(eigenvalues, damping)
+    return vectors @ ((rhs @ vectors) / (eigenvalues + damping_sq) + keep * (secondary @ vectors))
 
 
 def scale_to_velocity_limits(qdot: np.ndarray, v_max: np.ndarray | float) -> np.ndarray:

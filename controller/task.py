@@ -23,17 +23,24 @@ O's axes (``Ṙ_O_T = [ω]× R_O_T``). From Pinocchio's ``LOCAL_WORLD_ALIGNED`` 
 
 Force (Eq. 3)
     On an axis with a bounded force range the controller offsets the position:
-    ``Δy = K_F (F_desired − F_measured)``, ``F_desired`` = the point of the force range nearest
-    to the measurement (so Δy = 0 inside the range), see :func:`force_offset`. The measured
+    ``Δy = K_F (F_desired − F_measured)``, see :func:`force_offset`. ``F_desired`` is the point
+    nearest to the measurement of the force range *shrunk by a force margin* ``m_F`` (1 N or
+    1 N m by default, at most half the range's width), so a force outside the range is driven
+    to a point ``m_F`` inside it — it enters the range in finite time instead of creeping up to
+    its end — and Δy = 0 once the force is within ``m_F`` of the range's inside. The measured
     generalised force on the virtual joints is what the tool exerts on its environment along
     each axis (positive = pushing towards larger values of the axis); get it from a wrench with
-    :func:`symbolink.controller.linkage.linkage_forces`. :meth:`ChainTask.evaluate` turns Δy
-    into a desired velocity ``K_p · Δy_c`` where ``Δy_c`` is Δy clipped so that ``y + Δy_c``
-    stays inside the dead zone ``[lo + m, hi − m]``: the position range keeps priority — the
-    offset stops growing where the range would be left, and outside the dead zone only Eq. 2a
-    acts. While an offset is active the axis' weight rises (ramping to 1 when ``|Δy_c| ≥ m``),
-    so the null space cannot absorb the pressing motion. With no measurement
-    (``measured_force=None``) the tool is taken to exert no force (free motion).
+    :func:`symbolink.controller.linkage.linkage_forces`.
+
+    The position range has priority (SPEC §6): while y is inside its *allowed* range
+    ``[lo, hi]`` — not only the dead zone — :meth:`ChainTask.evaluate` replaces Eq. 2a on the
+    axis by ``ẏ = K_p · Δy_c``, with ``Δy_c`` the offset clipped so that ``y + Δy_c`` stays in
+    ``[lo, hi]``. The offset therefore acts until the force is reached or the range's border
+    is reached, where the axis stops; outside the range only Eq. 2a acts (back into the dead
+    zone). Inside the range with the force reached (Δy = 0) the axis holds its position. While
+    an offset acts the axis' weight rises (ramping to 1 when ``|Δy_c| ≥ m``), so the null space
+    cannot absorb the pressing motion. With no measurement (``measured_force=None``) the tool
+    is taken to exert no force (free motion).
 """
 
 from __future__ import annotations
@@ -52,6 +59,8 @@ from .solver import TaskLevel
 #: [N] (linear axes) or [N m] (angular axes): how far outside its force range a measured force
 #: may be and still count as satisfied.
 FORCE_TOLERANCE = 1.0
+#: [N] / [N m]: how far inside its force range Eq. 3 aims (at most half the range's width).
+FORCE_MARGIN = 1.0
 
 
 class ChainState(NamedTuple):
@@ -62,7 +71,8 @@ class ChainState(NamedTuple):
     * ``weights`` in [0, 1] (Eq. 2b, raised on active force axes, times importance);
     * ``satisfied`` bool: position within range (± tolerance) and force within range
       (± :data:`FORCE_TOLERANCE`); always True on an axis of importance 0;
-    * ``offset`` Δy of Eq. 3 actually applied (clipped to the dead zone), 0 where no force acts.
+    * ``offset`` Δy of Eq. 3 actually applied (clipped to the position range), 0 where no force
+      acts.
     """
 
     values: np.ndarray
@@ -95,17 +105,31 @@ def _force_offset(
     return gain * (desired - measured)
 
 
+def _force_targets(
+    lo: np.ndarray, hi: np.ndarray, margin: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The force range ``[lo, hi]`` shrunk by ``margin`` at its finite ends (to its midpoint at
+    most): the range Eq. 3 aims into."""
+    margin = np.minimum(
+        margin, np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (hi - lo), np.inf)
+    )
+    return lo + margin, hi - margin
+
+
 def force_offset(
     measured_force: np.ndarray,
     constraint: LinkageConstraint,
     gain_force: np.ndarray | float,
+    force_margin: np.ndarray | float = FORCE_MARGIN,
 ) -> np.ndarray:
     """Eq. 3: ``Δy = K_F (F_desired − F_measured)`` (6,) [m] or [rad].
 
     ``measured_force`` (6,) [N]/[N m] along the virtual joints (see the module docstring for the
-    sign); ``F_desired`` is the nearest point of each axis' force range to the measurement, so
-    Δy = 0 inside the range and on axes with an unbounded force range. ``gain_force`` K_F >= 0
-    [m/N] on linear, [rad/(N m)] on angular axes (scalar or (6,)). Axes of importance 0 get 0.
+    sign); ``F_desired`` is the point nearest to the measurement of each axis' force range
+    shrunk by ``force_margin`` m_F >= 0 [N]/[N m] (at most to the range's midpoint), so Δy = 0
+    within m_F of the range's inside and on axes with an unbounded force range. ``gain_force``
+    K_F >= 0 [m/N] on linear, [rad/(N m)] on angular axes (scalar or (6,)). Axes of importance 0
+    get 0.
     """
     if not isinstance(constraint, LinkageConstraint):
         raise ControllerInputError(
@@ -117,8 +141,11 @@ def force_offset(
         raise ControllerInputError(f"gain_force must be finite and >= 0, got {gain.tolist()}")
     if not np.isfinite(measured).all():
         raise ControllerInputError("measured_force must be finite")
-    offset = _force_offset(measured, constraint.forces[:, 0], constraint.forces[:, 1], gain)
-    return offset * constraint.weights
+    margin = as_vector("force_margin", force_margin, 6)
+    if (margin < 0).any() or not np.isfinite(margin).all():
+        raise ControllerInputError(f"force_margin must be finite and >= 0, got {margin.tolist()}")
+    lo, hi = _force_targets(constraint.forces[:, 0], constraint.forces[:, 1], margin)
+    return _force_offset(measured, lo, hi, gain) * constraint.weights
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,8 +153,8 @@ class ChainTask:
     """A chain's ranges and gains, ready to be evaluated every control step.
 
     ``gain`` K_p [1/s] (6,), ``margin`` [m]/[rad] (6,), ``gain_force`` K_F (6,) [m/N] or
-    [rad/(N m)]; ``importance`` the constraint's 0/1 weights. Build with
-    :meth:`from_constraint`.
+    [rad/(N m)]; ``importance`` the constraint's 0/1 weights; ``force_margin`` m_F [N]/[N m] of
+    Eq. 3 (module docstring). Build with :meth:`from_constraint`.
     """
 
     linkage: Linkage
@@ -140,12 +167,15 @@ class ChainTask:
     linear_tolerance: float = LINEAR_TOLERANCE
     angular_tolerance: float = ANGULAR_TOLERANCE
     force_tolerance: float = FORCE_TOLERANCE
+    force_margin: float = FORCE_MARGIN
     # precomputed for the control loop
     _satisfied_lo: np.ndarray = field(init=False, repr=False)
     _satisfied_hi: np.ndarray = field(init=False, repr=False)
     _unimportant: np.ndarray = field(init=False, repr=False)
     _force_active: bool = field(init=False, repr=False)
     _force_ignored: np.ndarray = field(init=False, repr=False)
+    _force_target_lo: np.ndarray = field(init=False, repr=False)
+    _force_target_hi: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         spec = self.spec
@@ -157,6 +187,9 @@ class ChainTask:
         object.__setattr__(self, "_unimportant", self.importance <= 0)
         object.__setattr__(self, "_force_active", not bool(ignored.all()))
         object.__setattr__(self, "_force_ignored", ignored)
+        target_lo, target_hi = _force_targets(self.force_lo, self.force_hi, self.force_margin)
+        object.__setattr__(self, "_force_target_lo", target_lo)
+        object.__setattr__(self, "_force_target_hi", target_hi)
 
     @classmethod
     def from_constraint(
@@ -169,11 +202,13 @@ class ChainTask:
         linear_tolerance: float = LINEAR_TOLERANCE,
         angular_tolerance: float = ANGULAR_TOLERANCE,
         force_tolerance: float = FORCE_TOLERANCE,
+        force_margin: float = FORCE_MARGIN,
     ) -> ChainTask:
         """The task of ``constraint``; ``gain`` K_p [1/s], margins [m] and [rad] (Eq. 2a/2b).
 
-        ``gain_force`` K_F (Eq. 3) defaults to 0 (force ranges ignored); tolerances are those
-        of the completion test ([m], [rad], and [N] or [N m]).
+        ``gain_force`` K_F (Eq. 3) defaults to 0 (force ranges ignored); ``force_margin`` m_F
+        [N]/[N m] is how far inside its force range Eq. 3 aims; tolerances are those of the
+        completion test ([m], [rad], and [N] or [N m]).
         """
         if not isinstance(constraint, LinkageConstraint):
             raise ControllerInputError(
@@ -196,6 +231,10 @@ class ChainTask:
             )
         if min(linear_tolerance, angular_tolerance, force_tolerance) < 0:
             raise ControllerInputError("tolerances must be >= 0")
+        if not (force_margin >= 0 and np.isfinite(force_margin)):
+            raise ControllerInputError(
+                f"force_margin must be finite and >= 0 [N] / [N m], got {force_margin!r}"
+            )
         return cls(
             linkage=constraint.linkage,
             spec=spec,
@@ -207,6 +246,7 @@ class ChainTask:
             linear_tolerance=float(linear_tolerance),
             angular_tolerance=float(angular_tolerance),
             force_tolerance=float(force_tolerance),
+            force_margin=float(force_margin),
         )
 
     @property
@@ -246,13 +286,16 @@ class ChainTask:
                 force = as_vector("measured_force", measured_force, 6)
                 if not np.isfinite(force).all():
                     raise ControllerInputError("measured_force must be finite")
-            raw = _force_offset(force, self.force_lo, self.force_hi, self.gain_force)
-            raw[self._force_ignored] = 0.0
-            if raw.any():
-                lower, upper = spec.lower, spec.upper
-                inside = (measured >= lower) & (measured <= upper)
+            raw = _force_offset(
+                force, self._force_target_lo, self._force_target_hi, self.gain_force
+            )
+            # Eq. 3 rules the force axes while they are inside their allowed position range
+            # (not only the dead zone): the offset, clipped to the range, replaces Eq. 2a there
+            lo, hi = spec.lo, spec.hi
+            inside = (measured >= lo) & (measured <= hi) & ~self._force_ignored
+            if inside.any():
                 offset = np.where(
-                    inside, np.minimum(np.maximum(measured + raw, lower), upper) - measured, 0.0
+                    inside, np.minimum(np.maximum(measured + raw, lo), hi) - measured, 0.0
                 )
                 velocity = np.where(inside, self.gain * offset, velocity)
                 margin = spec.margin

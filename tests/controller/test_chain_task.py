@@ -117,16 +117,24 @@ def test_closed_loop_reaches_the_ranges_from_random_starts():
         assert state.complete, (start, state.values)
 
 
-def test_force_offset_is_zero_inside_the_force_range_and_points_to_its_nearest_end():
+def test_force_offset_aims_a_margin_inside_the_force_range():
     forces = np.tile(FREE, (6, 1))
     forces[2] = (-INF, -5.0)  # press down with at least 5 N
     forces[3] = (-1.0, 1.0)
     pressing = constraint([FREE] * 6, [0, 0, 1, 1, 0, 0], forces)
-    offset = force_offset([0, 0, 0.0, 3.0, 0, 0], pressing, 0.002)
+    # force_margin 0: the nearest end of the range (Eq. 3 as printed)
+    offset = force_offset([0, 0, 0.0, 3.0, 0, 0], pressing, 0.002, force_margin=0.0)
     np.testing.assert_allclose(offset, [0, 0, 0.002 * (-5.0 - 0.0), 0.002 * (1.0 - 3.0), 0, 0])
-    np.testing.assert_array_equal(force_offset([9, 9, -7.0, 0.5, 9, 9], pressing, 0.002), 0.0)
+    # the default margin of 1 N: 1 N inside the range, at most its midpoint (0 on [-1, 1])
+    offset = force_offset([0, 0, 0.0, 3.0, 0, 0], pressing, 0.002)
+    np.testing.assert_allclose(offset, [0, 0, 0.002 * (-6.0 - 0.0), 0.002 * (0.0 - 3.0), 0, 0])
+    # no offset once the force is a margin inside, nor on unbounded or unimportant axes
+    np.testing.assert_array_equal(force_offset([9, 9, -7.0, 0.0, 9, 9], pressing, 0.002), 0.0)
+    assert force_offset([0, 0, -5.5, 0, 0, 0], pressing, 0.002)[2] == pytest.approx(-0.001)
     with pytest.raises(ControllerInputError, match="gain_force"):
         force_offset(np.zeros(6), pressing, -1.0)
+    with pytest.raises(ControllerInputError, match="force_margin"):
+        force_offset(np.zeros(6), pressing, 0.002, force_margin=-1.0)
 
 
 def test_force_moves_until_contact_and_the_position_range_keeps_priority():
@@ -137,17 +145,27 @@ def test_force_moves_until_contact_and_the_position_range_keeps_priority():
     task = ChainTask.from_constraint(press, gain=4.0, gain_force=0.002)
     assert task.has_force
 
-    def surface(height):  # a spring surface at height 0.1, 1000 N/m
+    def surface(height):  # a spring surface at height, 1000 N/m
         return lambda p: np.array([0, 0, -1000.0 * max(height - p[2], 0.0), 0, 0, 0])
 
     state, _, translation = kinematic_loop(task, [0, 0.05, 0.2, 0, 0, 0], 3000, force=surface(0.1))
     assert state.complete
-    assert translation[2] == pytest.approx(0.095, abs=1e-3)  # 5 N into a 1000 N/m spring
-    # no surface within the position range: it presses down to the dead zone's end and stops
+    # it aims 1 N (the force margin) inside (-inf, -5]: 6 N into a 1000 N/m spring
+    assert translation[2] == pytest.approx(0.1 - 0.006, abs=1e-4)
+    # a surface in the range's margin band [0.02, 0.03] (outside the dead zone) is still
+    # reached and pressed: the offset acts in the whole allowed range
+    state, _, translation = kinematic_loop(
+        task, [0, 0.05, 0.2, 0, 0, 0], 3000, force=surface(0.027)
+    )
+    assert state.complete
+    assert translation[2] == pytest.approx(0.027 - 0.006, abs=1e-4)
+    # no surface within the position range: it presses down to the range's border and stops
     state, _, translation = kinematic_loop(task, [0, 0.05, 0.2, 0, 0, 0], 3000, force=surface(-1))
-    assert translation[2] == pytest.approx(0.02 + 0.01, abs=1e-3)
+    assert translation[2] == pytest.approx(0.02, abs=1e-4)
+    assert translation[2] >= 0.02 - 1e-9  # never past it
     assert not state.complete  # the force was never reached: reported, not faked
-    assert state.satisfied[1] and not state.satisfied[2]
+    assert state.satisfied[1] and not state.satisfied[2]  # height: in range, but no force
+    assert state.offset[2] == pytest.approx(0.0, abs=1e-9)  # the offset ends at the border
 
 
 def test_relative_jacobian_matches_pinocchio_finite_differences():

@@ -73,15 +73,17 @@ def _press_step(chain, position_range=(0.02, 0.09), force_range=(-12.0, -8.0)):
     return ConstraintSet.build("press", [press, level])
 
 
-def _start_above_the_oven(chain, robot, scene):
-    """A configuration with the blade horizontal 1.5 cm above the oven's top surface."""
+def _start_above_the_oven(chain, robot, scene, height=(0.06, 0.07), tolerance=0.015):
+    """A configuration with the blade horizontal at ``height`` [m] (± ``tolerance``) over the
+    oven's centre (its top surface is at 0.05 m)."""
     above = chain(
         CYL,
         "oven",
-        {"height": (0.06, 0.07), "distance": (0.08, 0.12)},
+        {"height": height, "distance": (0.08, 0.12)},
     )
     level = chain(CYL, "world", {"roll": (-0.02, 0.02), "yaw": (-0.02, 0.02)})
-    report = execute([ConstraintSet.build("above", [above, level])], robot, scene)
+    options = ExecutionOptions(linear_tolerance=tolerance)
+    report = execute([ConstraintSet.build("above", [above, level])], robot, scene, options)
     assert report.reached
     return report.q_final
 
@@ -135,3 +137,41 @@ def test_force_is_reported_per_axis(make_chain, robot, scene):
     assert -13.0 <= height.force <= -7.0  # completion tolerance of 1 N
     distance = next(a for a in step.chains[0].axes if a.axis == "distance")
     assert distance.force_range is None
+
+
+@pytest.mark.parametrize(
+    "start",
+    [(0.064, 0.066), (0.08, 0.085)],
+    ids=["in the range's margin band", "above the position range"],
+)
+def test_pressing_down_onto_the_oven_reaches_the_force_range_from_outside_the_dead_zone(
+    start, make_chain, robot, scene
+):
+    """Position range [0.04, 0.07] m (dead zone [0.05, 0.06]), the oven's top at 0.05 m: the
+    force [-12, -8] N needs 4-6 mm of spring, below the dead zone but inside the range."""
+    q = q_start = _start_above_the_oven(make_chain, robot, scene, height=start, tolerance=0.001)
+    options = ExecutionOptions(contact_stiffness=2000.0)
+    step = _press_step(make_chain, position_range=(0.04, 0.07), force_range=(-12.0, -8.0))
+    controller = StepController(step, robot, scene, options)
+    heights, forces = [], []
+    for _ in range(600):  # 3 s
+        qdot = controller.command(q)
+        q = q + qdot * options.dt
+        heights.append(controller.chain_values(0)[2])
+        forces.append(controller.forces[0][2])
+    heights, forces = np.array(heights), np.array(forces)
+    assert heights[0] > 0.06 and forces[0] == 0.0  # above the surface, outside the dead zone
+    assert (heights[0] <= 0.07) == (start[1] <= 0.07)  # in the band, or above the range
+    inside = (forces >= -12.0) & (forces <= -8.0)
+    first = int(np.argmax(inside))
+    assert inside[first] and first * options.dt < 2.5  # reached within 2.5 s ...
+    assert inside[first:].all()  # ... and kept
+    # it aims 1 N (the force margin) inside the range and settles there
+    assert forces[-1] == pytest.approx(-9.0, abs=0.2)
+    # the position range is never left once entered (from the band it is never left at all)
+    entered = int(np.argmax(heights <= 0.07))
+    assert heights[entered:].min() >= 0.04 and heights[entered:].max() <= 0.07
+    assert heights[-1] == pytest.approx(0.05 + forces[-1] / 2000.0, abs=1e-6)
+    # the executor reports the step as reached
+    report = execute([step], robot, scene, options, q_start=q_start)
+    assert report.steps[0].reached and report.steps[0].time < 2.5

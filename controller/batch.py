@@ -1,0 +1,259 @@
+"""All chains of a step in one pass: stacked linkage values, task Jacobians and Eq. 2a/2b.
+
+:class:`ChainBatch` is the executor's per-cycle kernel. It does the arithmetic of
+:meth:`symbolink.controller.task.ChainTask.evaluate` (without the force term) for k chains at
+once, paying numpy's per-call overhead once per cycle rather than once per chain and operation:
+
+* the tool poses relative to the k objects: one (k, 4, 4) product of homogeneous matrices;
+* each chain's six values and the nonzero entries of its 6×6 linkage Jacobian ``L``: the scalar
+  kernel :func:`symbolink.controller.linkage.pose_terms`, the one the reference functions use;
+* the relative Jacobians ``blockdiag(R_Oᵀ, R_Oᵀ) · J_T`` of all chains: one (6k, nq) product;
+* Eq. 2a/2b and the completion test on the *important* axes only (importance ≠ 0; the others
+  have velocity 0 and weight 0 and are always satisfied), in plain float arithmetic;
+* the weighted task rows ``A = W L · J_rel`` and targets ``b = W ẏ`` of the important axes: one
+  (r, 6k) × (6k, nq) product. Rows of weight 0 are exact zeros there, which changes neither the
+  damped solution nor the null-space projector (:func:`symbolink.controller.solver.solve_rows`).
+
+The full per-row arrays of a :class:`~symbolink.controller.task.ChainState` (values, the
+(6k, nq) task Jacobian, velocity, weights, satisfied) are written only on request, by
+:meth:`ChainBatch.fill_values` and :meth:`ChainBatch.fill`.
+
+Units: positions [m], angles [rad], velocities [m/s] / [rad/s], Jacobian rows [m/rad] or
+[rad/rad].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from symbolink.core import Linkage
+
+from .angles import TWO_PI
+from .linkage import JACOBIAN_ENTRIES, pose_terms
+from .range_control import range_spec
+from .task import ChainTask
+
+_PI = math.pi
+_INV_TWO_PI = 1.0 / TWO_PI
+
+
+class ChainBatch:
+    """k chain tasks with fixed object frames, evaluated together (see the module docstring).
+
+    ``tasks`` the chains' :class:`ChainTask`; ``object_poses`` their objects' ``(R, p [m])`` in
+    the frame the tool poses are given in; ``slots`` the index of each chain's tool frame in the
+    lists passed to :meth:`evaluate`; ``nq`` the number of joints.
+    """
+
+    def __init__(
+        self,
+        tasks: Sequence[ChainTask],
+        object_poses: Sequence[tuple[np.ndarray, np.ndarray]],
+        slots: Sequence[int],
+        nq: int,
+    ) -> None:
+        k = len(tasks)
+        self.size = k
+        self.nq = nq
+        self._cylindrical = tuple(t.linkage is Linkage.CYLINDRICAL for t in tasks)
+        self._slots = np.array(slots, dtype=np.intp)
+        self._single_slot = len(set(slots)) <= 1
+        # inverse object poses (object <- frame) and rotation blocks blockdiag(R_Oᵀ, R_Oᵀ)
+        self._inverse = np.zeros((k, 4, 4))
+        block = np.zeros((k, 6, 6))
+        for c, (rotation, position) in enumerate(object_poses):
+            rotation_t = np.asarray(rotation, dtype=float).T
+            self._inverse[c, :3, :3] = rotation_t
+            self._inverse[c, :3, 3] = -rotation_t @ np.asarray(position, dtype=float)
+            self._inverse[c, 3, 3] = 1.0
+            block[c, :3, :3] = rotation_t
+            block[c, 3:, 3:] = rotation_t
+        self._inverse_rows = np.ascontiguousarray(self._inverse[:, :3, :])  # (k, 3, 4)
+        self._block = block
+        self._block_rows = block.reshape(6 * k, 6)
+
+        # where each chain's terms (six values, then Jacobian entries) start in the cycle's list
+        starts, start = [], 0
+        for task in tasks:
+            starts.append(start)
+            start += 6 + len(JACOBIAN_ENTRIES[task.linkage])
+        self._value_terms = [starts[c] + i for c in range(k) for i in range(6)]
+        self._entry_terms = [
+            starts[c] + 6 + e
+            for c, t in enumerate(tasks)
+            for e in range(len(JACOBIAN_ENTRIES[t.linkage]))
+        ]
+        self._entry_index = np.array(
+            [36 * c + i for c, t in enumerate(tasks) for i in JACOBIAN_ENTRIES[t.linkage]],
+            dtype=np.intp,
+        )
+        self._linkage = np.zeros((k, 6, 6))
+        self._linkage_flat = self._linkage.reshape(-1)
+
+        # Eq. 2a/2b parameters of the important axes, as plain floats, and their rows of W L
+        axes = []
+        sources = []  # (term position, important axis) per entry of the weighted rows
+        select_index = []
+        for c, task in enumerate(tasks):
+            spec = task.spec
+            tolerance = np.where(spec.angular, task.angular_tolerance, task.linear_tolerance)
+            for i in range(6):
+                importance = float(task.importance[i])
+                if importance == 0.0:
+                    continue
+                axis = len(axes)
+                axes.append(
+                    (
+                        starts[c] + i,
+                        float(spec.lower[i]),
+                        float(spec.upper[i]),
+                        float(spec._inverse_margin[i]),
+                        bool(spec._point[i]),
+                        bool(spec._wrap_mask[i]),
+                        float(spec._wrap_reference[i]) + _PI,
+                        float(task.gain[i]),
+                        importance,
+                        float(spec.lo[i] - tolerance[i]),
+                        float(spec.hi[i] + tolerance[i]),
+                    )
+                )
+                for e, flat in enumerate(JACOBIAN_ENTRIES[task.linkage]):
+                    if flat // 6 == i:
+                        sources.append((starts[c] + 6 + e, axis))
+                        select_index.append(axis * 6 * k + 6 * c + flat % 6)
+        self._axes = tuple(axes)
+        self._sources = tuple(sources)
+        self.important = np.array(
+            [6 * c + i for c, t in enumerate(tasks) for i in range(6) if t.importance[i] != 0.0],
+            dtype=np.intp,
+        )
+        # the same important axes as one RangeSpec (margins already effective), for fill()
+        important = [(t, i) for t in tasks for i in range(6) if t.importance[i] != 0.0]
+        self._spec = range_spec(
+            np.array([t.spec.lo[i] for t, i in important]),
+            np.array([t.spec.hi[i] for t, i in important]),
+            np.array([t.spec.margin[i] for t, i in important]),
+            np.array([t.spec.angular[i] for t, i in important], dtype=bool),
+        )
+        self._gain = np.array([t.gain[i] for t, i in important])
+        self._importance = np.array([t.importance[i] for t, i in important])
+        self._satisfied_lo = np.array([a[9] for a in axes])
+        self._satisfied_hi = np.array([a[10] for a in axes])
+        r = len(axes)
+        self._select = np.zeros((r, 6 * k))
+        self._select_flat = self._select.reshape(-1)
+        self._select_index = np.array(select_index, dtype=np.intp)
+
+        # the last evaluation
+        self._terms: list[float] = []
+        self._relative_jacobian = np.zeros((6 * k, nq))
+        self.weights: list[float] = []
+        self.complete = True
+        #: the weighted rows ``W J`` (r, nq) and targets ``W ẏ`` (r,) of the important axes
+        self.rows = np.zeros((r, nq))
+        self.targets = np.zeros(r)
+
+    def evaluate(
+        self, tool_poses: Sequence[np.ndarray], tool_jacobians: Sequence[np.ndarray]
+    ) -> None:
+        """Evaluate every chain from its tool frame's pose and Jacobian.
+
+        ``tool_poses[s]`` the homogeneous (4, 4) pose of tool frame s ([m]); ``tool_jacobians[s]``
+        its ``LOCAL_WORLD_ALIGNED`` frame Jacobian (6, nq), in the frame of the object poses.
+        Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and the per-axis lists.
+        """
+        if self._single_slot:
+            relative = np.matmul(self._inverse_rows, tool_poses[0]).tolist()
+        else:
+            relative = np.matmul(self._inverse_rows, np.array(tool_poses)[self._slots]).tolist()
+        terms: list[float] = []
+        for cylindrical, (r0, r1, r2) in zip(self._cylindrical, relative, strict=True):
+            terms += pose_terms(cylindrical, r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
+        self._terms = terms
+
+        # Eq. 2a (velocity), Eq. 2b (weight) and the completion test, important axes only
+        weights: list[float] = []
+        targets: list[float] = []
+        complete = True
+        floor = math.floor
+        for (
+            term,
+            lower,
+            upper,
+            inverse,
+            point,
+            wrap,
+            reference,
+            gain,
+            importance,
+            slo,
+            shi,
+        ) in self._axes:
+            y = terms[term]
+            if wrap:  # the shortest way round: y + 2π k in (ref − π, ref + π]
+                y = y + TWO_PI * floor((reference - y) * _INV_TWO_PI)
+            if complete and not slo <= y <= shi:
+                complete = False
+            if y < lower:
+                velocity = gain * (lower - y)
+                weight = 1.0 if point else (lower - y) * inverse
+            elif y > upper:
+                velocity = gain * (upper - y)
+                weight = 1.0 if point else (y - upper) * inverse
+            else:  # the dead zone (a point range's dead zone is the point: weight 1 there)
+                weights.append(importance if point else 0.0)
+                targets.append(0.0)
+                continue
+            if weight > 1.0:
+                weight = 1.0
+            weight *= importance
+            weights.append(weight)
+            targets.append(weight * (velocity * importance))
+        self.weights = weights
+        self.complete = complete
+
+        # J_rel of every chain, then A = (W L) J_rel and b = W ẏ
+        if self._single_slot:
+            relative_jacobian = self._block_rows @ tool_jacobians[0]
+        else:
+            stacked = np.array(tool_jacobians)[self._slots]
+            relative_jacobian = np.matmul(self._block, stacked).reshape(6 * self.size, self.nq)
+        self._relative_jacobian = relative_jacobian
+        if weights:
+            self._select_flat[self._select_index] = [
+                terms[term] * weights[axis] for term, axis in self._sources
+            ]
+            self.rows = self._select @ relative_jacobian
+            self.targets = np.array(targets)
+
+    def fill_values(self, values: np.ndarray) -> None:
+        """Write the last evaluation's values (6k,) [m]/[rad] into ``values``."""
+        terms = self._terms
+        values[:] = [terms[t] for t in self._value_terms]
+
+    def fill(
+        self,
+        values: np.ndarray,
+        jacobian: np.ndarray,
+        velocity: np.ndarray,
+        weights: np.ndarray,
+        satisfied: np.ndarray,
+    ) -> None:
+        """Write the last evaluation's per-row arrays: values (6k,), task Jacobian (6k, nq),
+        velocity, weights and satisfied (6k,) (unimportant rows keep 0, 0 and True)."""
+        self.fill_values(values)
+        terms = self._terms
+        self._linkage_flat[self._entry_index] = [terms[t] for t in self._entry_terms]
+        np.matmul(
+            self._linkage,
+            self._relative_jacobian.reshape(self.size, 6, self.nq),
+            out=jacobian.reshape(self.size, 6, self.nq),
+        )
+        # Eq. 2 once more, through the reference arithmetic of RangeSpec (equal to the loop's)
+        measured = self._spec.measure(values[self.important])
+        important = self.important
+        velocity[important] = self._spec.velocity(measured, self._gain) * self._importance
+        weights[important] = self._spec.weight(measured) * self._importance
+        satisfied[important] = (measured >= self._satisfied_lo) & (measured <= self._satisfied_hi)
