@@ -51,6 +51,8 @@ figures: $(STAMP)
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box released \
 		--json docs/results/table1_released_box.json --plot docs/figures/table1_released_box.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box 0.6,0.6,0.6 \
+		--json docs/results/table1_box_0.6.json --plot docs/figures/table1_box_0.6.png
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

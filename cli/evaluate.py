@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
             PAPER_RESULTS,
             config.trials,
             evaluation.steps,
+            title=format_table(evaluation).splitlines()[0],
         )
         print(f"plot: {args.plot}")
     return EXIT_OK

@@ -87,8 +87,10 @@ def format_report(report, translation) -> str:
             lines.append(f"  conflict: {conflict}")
         for finding in step.rank_conflicts:
             lines.append(
-                f"  rank test: {finding.first} and {finding.second} conflict in "
-                f"{finding.conflict_fraction:.0%} of {finding.samples} samples"
+                f"  rank test (Eq. 7): {finding.first} and {finding.second} share task "
+                f"directions in {finding.conflict_fraction:.0%} of {finding.samples} sampled "
+                "configurations (they compete for the same motion; a hierarchy settles it if "
+                "their ranges disagree)"
             )
         for event in step.events:
             lines.append(f"  {event.kind} at {event.time:.2f} s: {event.message}")

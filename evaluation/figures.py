@@ -79,6 +79,7 @@ def results_chart(
     paper: Mapping[str, Mapping[str, int]],
     trials: int,
     steps: tuple[str, ...],
+    title: str = "Workspace evaluation (Table I)",
 ) -> Path:
     """Bar chart: successes per step for both controllers, ours beside the paper's Table I."""
     plt = _pyplot()
@@ -90,7 +91,7 @@ def results_chart(
     ]
     x = np.arange(len(steps))
     width = 0.2
-    fig, ax = plt.subplots(figsize=(7.0, 3.8))
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
     for k, (label, counts, color, hatch) in enumerate(series):
         heights = [counts[s] for s in steps]
         ax.bar(
@@ -106,8 +107,8 @@ def results_chart(
         )
     ax.set_xticks(x, steps)
     ax.set_ylabel(f"successes (of {trials} ours / 30 paper)")
-    ax.set_title("Workspace evaluation (Table I)")
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.1), frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
