@@ -1,24 +1,58 @@
-"""Controller safety over many random runs: joint limits, velocity limits, NaN.
+"""Controller safety over many random cases: joint limits, velocity limits, NaN, time bounds.
 
-``RUNS`` random steps (one to three chains with random, often unreachable ranges on the
-scene's objects, random priorities and gains) from random starts (a third of the joints at or
-within a hair of a limit) on the bundled LWR4+, ``CYCLES`` control cycles each, integrated as
-the executor does. Counted: commands above a velocity limit, integrated configurations beyond a
-position limit (before the executor's final clip, tolerance 1e-12 rad), non-finite commands.
-All three must be 0. Figures, not pass/fail; the test suite runs a smaller version
-(``tests/controller/test_safety.py``). Last line: JSON.
+Usage: ``python bench/controller_safety.py [--runs 2000] [--seed S] [--record-every K]``.
+
+Every case is drawn from one seeded ``numpy`` generator, on the bundled LWR4+ with its spatula:
+
+* a **scene**: the bundled one with the oven (and the pancake and ``world`` frame on it) at a
+  random pose — shifted up to 0.3 m, any yaw, sometimes tilted;
+* a **step** of one to four chains on random tools (``spatula``, ``spatula.blade``,
+  ``spatula.grip``), objects (``oven``, ``pancake``, ``world``) and linkages, each weighting one
+  to six axes with random ranges: bounded, one-sided, unbounded-but-weighted, narrow (zero
+  width or 0.1 mm), beyond ±π for angles, often unreachable; random priorities 0–2; sometimes a
+  pair of chains that contradict each other on *different* chains (oven vs. pancake, or the
+  same chain at two priorities — the step stays "compatible", the robot cannot satisfy both);
+  sometimes a **force range** on an oven chain, felt through the scene's springy oven top;
+* a **start** configuration with about a third of the joints at a limit or within a hair
+  (0, 1e-12, 1e-9, 1e-3 rad, half the activation distance) of one;
+* **options**: random gain, damping (0 included: the general solver), joint-limit distance and
+  velocity, control period; a timeout of 100–300 cycles (sometimes not a whole number of them).
+
+Each case is run twice. (1) Cycle by cycle through ``StepController.command``, integrated as the
+executor does (``q ← clip(q + q̇ dt)``), checking the *raw* command before any clip:
+``|q̇| <= v_max (1 + 1e-9)``, ``q + q̇ dt`` within the position limits (to 1e-12 rad), finite.
+(2) Through ``execute_step``: it must return (a non-finite command surfaces as ControllerError
+and counts as NaN) within its bound — simulated time at most the timeout rounded up to a
+whole cycle, cycles at most ``ceil(timeout / dt)`` — with a finite final configuration inside
+the limits; every ``K``-th run records its trajectory every cycle and checks each applied step
+against the velocity limits. Wall time per ``execute_step`` run is recorded.
+
+Figures, not pass/fail (every count under "violations" and "nan" must be 0); the test suite
+runs 200 of the same cases (``tests/robustness/test_controller_safety.py``). Last line: JSON.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
 import time
+from collections import Counter
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from symbolink.controller import ExecutionOptions, StepController, load_robot, load_scene
+from symbolink.controller import (
+    ControllerError,
+    ExecutionOptions,
+    Pose,
+    StepController,
+    execute_step,
+    load_robot,
+    load_scene,
+)
 from symbolink.core import (
+    LINEAR_AXES,
     ConstraintSet,
     ConstraintSource,
     Linkage,
@@ -27,105 +61,391 @@ from symbolink.core import (
     SymbolicConstraint,
 )
 
-RUNS = 1500
-CYCLES = 100
+RUNS = 2000
 OBJECTS = ("oven", "pancake", "world")
+TOOLS = ("spatula.blade", "spatula", "spatula.grip")
+#: Where the bundled scene puts the oven [m]; cases shift it by up to ±0.3 m per axis.
+OVEN_POSITION = np.array([0.75, -0.3, 0.85])
+#: Relative slack on the velocity limit, and absolute slack on the position limits [rad].
+SPEED_SLACK = 1e-9
+POSITION_SLACK = 1e-12
+INF = math.inf
 
 
-def random_constraint(rng, linkage: Linkage, obj: str, k: int) -> LinkageConstraint:
-    positions = np.tile([-math.inf, math.inf], (6, 1))
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One random case: what runs, where, from where, with which options and for how long."""
+
+    index: int
+    step: ConstraintSet
+    scene: object
+    q_start: np.ndarray
+    options: ExecutionOptions
+    features: frozenset[str] = field(default_factory=frozenset)
+
+    @property
+    def max_cycles(self) -> int:
+        """The executor's bound: ``ceil(timeout / dt)`` cycles."""
+        return math.ceil(self.options.step_timeout / self.options.dt - 1e-9)
+
+
+# -- random cases ---------------------------------------------------------------------------------
+def _range(rng: np.random.Generator, axis: str, features: set[str]) -> tuple[float, float]:
+    """A random allowed range on ``axis`` [m] or [rad]."""
+    linear = axis in LINEAR_AXES
+    if axis == "distance":
+        lo = rng.uniform(-0.1, 1.3)
+    elif linear:
+        lo = rng.uniform(-1.3, 1.3)
+    else:
+        lo = rng.uniform(-math.pi, math.pi) * (1.5 if rng.random() < 0.1 else 1.0)
+    kind = rng.integers(6)
+    if kind == 0:
+        features.add("one-sided")
+        return (lo, INF) if rng.random() < 0.5 else (-INF, lo)
+    if kind == 1:
+        features.add("unbounded")
+        return (-INF, INF)
+    if kind == 2:
+        features.add("narrow")
+        return (lo, lo + float(rng.choice([0.0, 1e-4])))
+    return (lo, lo + rng.uniform(0.0, 0.6 if linear else 1.5))
+
+
+def _chain(
+    rng: np.random.Generator,
+    linkage: Linkage,
+    tool: str,
+    obj: str,
+    priority: int,
+    label: str,
+    features: set[str],
+    ranges: dict[str, tuple[float, float]] | None = None,
+    force: bool = False,
+) -> LinkageConstraint:
+    positions = np.tile([-INF, INF], (6, 1))
+    forces = np.tile([-INF, INF], (6, 1))
     weights = np.zeros(6)
-    for axis in rng.choice(linkage.axes, size=rng.integers(1, 5), replace=False):
-        i = linkage.axes.index(str(axis))
-        if axis == "distance":
-            lo = rng.uniform(0.0, 1.2)
-        elif axis in ("x", "y", "z", "height"):
-            lo = rng.uniform(-1.0, 1.0)
-        else:
-            lo = rng.uniform(-math.pi, math.pi)
-        positions[i] = (lo, lo + rng.uniform(0.0, 0.3))
+    if ranges is None:
+        axes = rng.choice(linkage.axes, size=rng.integers(1, 7), replace=False)
+        ranges = {str(axis): _range(rng, str(axis), features) for axis in axes}
+    for axis, bounds in ranges.items():
+        i = linkage.axes.index(axis)
+        positions[i] = bounds
         weights[i] = 1
-    priority = int(rng.integers(0, 2))
-    source = ConstraintSource(
-        SymbolicConstraint(f"c{k}", "spatula.blade", obj, Mode.MOVE, None, priority), ()
-    )
-    free = np.tile([-math.inf, math.inf], (6, 1))
-    return LinkageConstraint(
-        linkage, "spatula.blade", obj, positions, free, weights, (source,), priority
-    )
+    if force:
+        # press on the oven top along its normal (height/z), sometimes another axis as well
+        normal = "height" if linkage is Linkage.CYLINDRICAL else "z"
+        axes = [normal] + ([str(rng.choice(linkage.axes))] if rng.random() < 0.3 else [])
+        for axis in axes:
+            i = linkage.axes.index(axis)
+            lo = rng.uniform(-40.0, 5.0)
+            forces[i] = (lo, lo + rng.uniform(0.0, 20.0)) if rng.random() < 0.8 else (-INF, lo)
+            weights[i] = 1
+    mode = Mode.KEEP if rng.random() < 0.3 else Mode.MOVE
+    source = ConstraintSource(SymbolicConstraint(label, tool, obj, mode, label, priority), ())
+    return LinkageConstraint(linkage, tool, obj, positions, forces, weights, (source,), priority)
 
 
-def random_step(rng) -> ConstraintSet:
-    linkages = {
-        obj: Linkage.CYLINDRICAL if rng.random() < 0.6 else Linkage.CARTESIAN for obj in OBJECTS
-    }
-    constraints = []
-    for k in range(rng.integers(1, 4)):
-        obj = OBJECTS[rng.integers(len(OBJECTS))]
-        constraints.append(random_constraint(rng, linkages[obj], obj, k))
-    return ConstraintSet.build("random", constraints)
+def random_step(rng: np.random.Generator, features: set[str]) -> ConstraintSet:
+    """One to four chains; see the module's docstring. Always compatible (Eq. 6)."""
+    while True:
+        linkages = {
+            obj: Linkage.CYLINDRICAL if rng.random() < 0.6 else Linkage.CARTESIAN for obj in OBJECTS
+        }
+        chosen: set[str] = set()
+        chains = []
+        for k in range(int(rng.integers(1, 4))):
+            obj = OBJECTS[rng.integers(len(OBJECTS))]
+            tool = TOOLS[rng.integers(len(TOOLS))] if rng.random() < 0.3 else TOOLS[0]
+            priority = int(rng.integers(0, 3)) if rng.random() < 0.5 else 0
+            force = obj == "oven" and rng.random() < 0.3
+            chains.append(
+                _chain(rng, linkages[obj], tool, obj, priority, f"c{k}", chosen, force=force)
+            )
+            chosen.add("force" if force else "position")
+        if rng.random() < 0.2:
+            chains += _contradiction(rng, linkages, chosen)
+        step = ConstraintSet.build("random", chains)
+        if step.compatible:
+            features.update(chosen)
+            if len({c.priority for c in step.chains}) > 1:
+                features.add("priorities")
+            if len({c.tool for c in step.chains}) > 1:
+                features.add("tools")
+            return step
 
 
-def random_start(robot, rng) -> np.ndarray:
+def _contradiction(
+    rng: np.random.Generator, linkages: dict[str, Linkage], features: set[str]
+) -> list[LinkageConstraint]:
+    """Two chains that cannot both hold, on different chains so that Eq. 6 does not see it."""
+    tool = TOOLS[0]
+    if rng.random() < 0.5:
+        features.add("conflict-objects")  # well above the oven and well below the pancake on it
+        high = "height" if linkages["oven"] is Linkage.CYLINDRICAL else "z"
+        low = "height" if linkages["pancake"] is Linkage.CYLINDRICAL else "z"
+        return [
+            _chain(rng, linkages["oven"], tool, "oven", 0, "up", features, {high: (0.4, 0.5)}),
+            _chain(
+                rng, linkages["pancake"], tool, "pancake", 0, "dn", features, {low: (-0.5, -0.4)}
+            ),
+        ]
+    features.add("conflict-priorities")  # one chain at two levels with disjoint ranges
+    obj = OBJECTS[rng.integers(len(OBJECTS))]
+    linkage = linkages[obj]
+    axis = str(rng.choice(linkage.axes))
+    return [
+        _chain(rng, linkage, tool, obj, 0, "lo", features, {axis: (-0.9, -0.6)}),
+        _chain(rng, linkage, tool, obj, 1, "hi", features, {axis: (0.6, 0.9)}),
+    ]
+
+
+def random_scene(rng: np.random.Generator, scene, features: set[str]):
+    """The scene with the oven (and what is on it) at a random pose."""
+    position = OVEN_POSITION + rng.uniform(-0.3, 0.3, 3)
+    rpy = np.array([0.0, 0.0, rng.uniform(-math.pi, math.pi)])
+    if rng.random() < 0.3:
+        features.add("tilted-oven")
+        rpy[:2] = rng.uniform(-0.3, 0.3, 2)
+    return scene.with_object_pose("oven", Pose.from_rpy(position, rpy, "random oven"))
+
+
+def random_start(robot, rng: np.random.Generator, distance: float) -> np.ndarray:
+    """Uniform in the limits; about a third of the joints at a limit or within a hair of one."""
     q = rng.uniform(robot.q_lower, robot.q_upper)
     for i in np.flatnonzero(rng.random(robot.nq) < 0.33):
-        inside = rng.choice([0.0, 1e-9, 1e-3])
+        inside = float(rng.choice([0.0, 1e-12, 1e-9, 1e-3, distance / 2]))
         q[i] = robot.q_lower[i] + inside if rng.random() < 0.5 else robot.q_upper[i] - inside
     return q
 
 
-def main() -> int:
+def random_options(rng: np.random.Generator, features: set[str]) -> ExecutionOptions:
+    dt = float(rng.choice([0.005, 0.005, 0.002, 0.01]))
+    cycles = int(rng.integers(100, 301))
+    timeout = cycles * dt
+    if rng.random() < 0.2:
+        features.add("fractional-timeout")
+        timeout -= rng.uniform(0.05, 0.95) * dt
+    damping = float(rng.choice([1e-3, 1e-3, 1e-6, 0.0]))
+    if damping == 0.0:
+        features.add("no-damping")
+    return ExecutionOptions(
+        dt=dt,
+        step_timeout=timeout,
+        gain=float(rng.choice([0.5, 4.0, 4.0, 50.0, 400.0])),
+        damping=damping,
+        joint_limit_distance=math.radians(float(rng.choice([1.0, 10.0, 10.0, 30.0]))),
+        joint_limit_velocity=float(rng.choice([0.0, 0.5, 0.5, 3.0])),
+        gain_force_linear=float(rng.choice([5e-4, 5e-3])),
+        contact_stiffness=float(rng.choice([500.0, 2000.0, 20000.0])),
+        rank_samples=int(rng.choice([0, 3])),
+        seed=int(rng.integers(1 << 30)),
+    )
+
+
+def random_case(rng: np.random.Generator, index: int, robot, scene) -> Case:
+    """Case ``index`` of the stream ``rng`` (see the module's docstring)."""
+    features: set[str] = set()
+    options = random_options(rng, features)
+    step = random_step(rng, features)
+    placed = random_scene(rng, scene, features)
+    q_start = random_start(robot, rng, options.joint_limit_distance)
+    return Case(index, step, placed, q_start, options, frozenset(features))
+
+
+# -- running one case -----------------------------------------------------------------------------
+@dataclass
+class Result:
+    """What one case did: counts of broken invariants and the figures behind them."""
+
+    violations: Counter[str] = field(default_factory=Counter)
+    nan: int = 0
+    cycles: int = 0
+    worst_speed: float = 0.0  # max |q̇| / v_max over the run
+    worst_excursion: float = 0.0  # [rad] max overshoot of q + q̇ dt beyond a limit
+    reached: bool = False
+    wall_s: float = 0.0  # execute_step
+    messages: list[str] = field(default_factory=list)
+
+
+def run_commands(case: Case, robot, result: Result) -> None:
+    """Run 1: the raw commands of ``StepController.command``, cycle by cycle."""
+    options = case.options
+    lower, upper, v_max = robot.q_lower, robot.q_upper, robot.velocity_limit
+    controller = StepController(case.step, robot, case.scene, options)
+    q = case.q_start.copy()
+    for cycle in range(case.max_cycles + 1):
+        try:
+            qdot = controller.command(q)
+        except Exception as error:  # any exception out of a control cycle is a failure
+            result.violations["exception"] += 1
+            result.messages.append(
+                f"case {case.index}: command raised {type(error).__name__} at cycle {cycle}: "
+                f"{error}"
+            )
+            return
+        result.cycles += 1
+        if not np.isfinite(qdot).all():
+            result.nan += 1
+            result.messages.append(f"case {case.index}: non-finite command at cycle {cycle}")
+            return
+        speed = float(np.max(np.abs(qdot) / v_max))
+        result.worst_speed = max(result.worst_speed, speed)
+        if speed > 1 + SPEED_SLACK:
+            result.violations["velocity"] += 1
+        q_next = q + qdot * options.dt
+        excursion = float(max(np.max(lower - q_next), np.max(q_next - upper), 0.0))
+        result.worst_excursion = max(result.worst_excursion, excursion)
+        if excursion > POSITION_SLACK:
+            result.violations["position"] += 1
+        if controller.complete:
+            return
+        q = np.clip(q_next, lower, upper)
+
+
+def run_executor(case: Case, robot, result: Result, record: bool) -> None:
+    """Run 2: ``execute_step`` returns within its bound, inside the limits."""
+    options = replace(case.options, record_every=0.0) if record else case.options
+    lower, upper, v_max = robot.q_lower, robot.q_upper, robot.velocity_limit
+    started = time.perf_counter()
+    try:
+        report = execute_step(case.step, robot, case.scene, case.q_start, options, case.index)
+    except Exception as error:
+        result.wall_s = time.perf_counter() - started
+        if isinstance(error, ControllerError) and "non-finite" in str(error):
+            result.nan += 1
+        else:
+            result.violations["exception"] += 1
+        result.messages.append(
+            f"case {case.index}: execute_step raised {type(error).__name__}: {error}"
+        )
+        return
+    result.wall_s = time.perf_counter() - started
+    result.reached = report.reached
+    dt = options.dt
+    if report.cycles > case.max_cycles or report.time > case.max_cycles * dt * (1 + 1e-12):
+        result.violations["time-bound"] += 1
+        result.messages.append(
+            f"case {case.index}: {report.cycles} cycles / {report.time} s for a timeout of "
+            f"{options.step_timeout} s at dt {dt}"
+        )
+    q_end = np.asarray(report.q_end)
+    if not np.isfinite(q_end).all():
+        result.nan += 1
+    elif (q_end < lower).any() or (q_end > upper).any():
+        result.violations["position"] += 1
+    if record and report.trajectory is not None:
+        q = np.asarray(report.trajectory.q)
+        if not np.isfinite(q).all():
+            result.nan += 1
+            return
+        if (q < lower).any() or (q > upper).any():
+            result.violations["position"] += 1
+        applied = np.abs(np.diff(q, axis=0)) / dt
+        if (applied > v_max * (1 + SPEED_SLACK)).any():
+            result.violations["velocity"] += 1
+        for values in report.trajectory.values:
+            if not np.isfinite(values).all():
+                result.nan += 1
+                break
+
+
+def run_case(case: Case, robot, record: bool = False) -> Result:
+    """Both runs of one case."""
+    result = Result()
+    run_commands(case, robot, result)
+    run_executor(case, robot, result, record)
+    return result
+
+
+# -- the whole run ----------------------------------------------------------------------------
+def _percentiles(samples: list[float]) -> dict[str, float]:
+    if not samples:
+        return {"median": 0.0, "p99": 0.0, "max": 0.0}
+    p50, p99 = np.percentile(samples, [50, 99])
+    return {
+        "median": round(float(p50), 5),
+        "p99": round(float(p99), 5),
+        "max": round(float(max(samples)), 5),
+    }
+
+
+def run(runs: int, seed: int, record_every: int = 10, log=print) -> dict[str, object]:
+    """``runs`` random cases from ``seed``; returns the summary the last line prints."""
     robot = load_robot()
     scene = load_scene()
-    rng = np.random.default_rng(20240601)
-    lower, upper, v_max = robot.q_lower, robot.q_upper, robot.velocity_limit
-    over_speed = over_limit = not_finite = runs = cycles = 0
+    rng = np.random.default_rng(seed)
+    violations: Counter[str] = Counter()
+    features: Counter[str] = Counter()
+    nan = cycles = reached = 0
     worst_speed = worst_excursion = 0.0
+    walls: list[float] = []
+    messages: list[str] = []
     started = time.perf_counter()
-    while runs < RUNS:
-        step = random_step(rng)
-        if not step.compatible:
-            continue
-        gain = float(rng.choice([1.0, 4.0, 50.0]))
-        options = ExecutionOptions(gain=gain)
-        controller = StepController(step, robot, scene, options)
-        q = random_start(robot, rng)
-        runs += 1
-        for _ in range(CYCLES):
-            qdot = controller.command(q)
-            cycles += 1
-            if not np.isfinite(qdot).all():
-                not_finite += 1
-                break
-            speed = float(np.max(np.abs(qdot) / v_max))
-            worst_speed = max(worst_speed, speed)
-            over_speed += speed > 1 + 1e-12
-            q_next = q + qdot * options.dt
-            excursion = float(max(np.max(lower - q_next), np.max(q_next - upper), 0.0))
-            worst_excursion = max(worst_excursion, excursion)
-            over_limit += excursion > 1e-12
-            q = np.clip(q_next, lower, upper)
+    for index in range(runs):
+        case = random_case(rng, index, robot, scene)
+        result = run_case(case, robot, record=record_every > 0 and index % record_every == 0)
+        violations.update(result.violations)
+        features.update(case.features)
+        nan += result.nan
+        cycles += result.cycles
+        reached += result.reached
+        worst_speed = max(worst_speed, result.worst_speed)
+        worst_excursion = max(worst_excursion, result.worst_excursion)
+        walls.append(result.wall_s)
+        messages += result.messages[: max(0, 10 - len(messages))]
     elapsed = time.perf_counter() - started
-    print(f"{runs} random runs x {CYCLES} cycles = {cycles} cycles in {elapsed:.1f} s")
-    print(f"{'commands above a velocity limit':40} {over_speed:8d}")
-    print(f"{'configurations beyond a position limit':40} {over_limit:8d}")
-    print(f"{'non-finite commands':40} {not_finite:8d}")
-    print(f"{'worst |qdot| / v_max':40} {worst_speed:8.4f}")
-    print(f"{'worst excursion beyond a limit [rad]':40} {worst_excursion:8.2e}")
-    print(
-        json.dumps(
-            {
-                "name": "controller_safety",
-                "runs": runs,
-                "cycles": cycles,
-                "velocity_violations": over_speed,
-                "position_violations": over_limit,
-                "non_finite": not_finite,
-                "worst_speed_ratio": round(worst_speed, 6),
-                "worst_excursion_rad": worst_excursion,
-            }
-        )
+    summary = {
+        "name": "controller_safety",
+        "runs": runs,
+        "seed": seed,
+        "cycles": cycles,
+        "violations": {
+            key: violations[key] for key in ("position", "velocity", "time-bound", "exception")
+        },
+        "nan": nan,
+        "reached": reached,
+        "worst_speed_ratio": round(worst_speed, 9),
+        "worst_excursion_rad": worst_excursion,
+        "wall_s": _percentiles(walls),
+        "features": dict(sorted(features.items())),
+        "elapsed_s": round(elapsed, 1),
+    }
+    log(f"{runs} random cases (seed {seed}), {cycles} checked commands, {elapsed:.1f} s")
+    for key, count in summary["violations"].items():
+        log(f"{'violations: ' + key:40} {count:8d}")
+    log(f"{'non-finite (NaN)':40} {nan:8d}")
+    log(f"{'steps reached within their timeout':40} {reached:8d}")
+    log(f"{'worst |qdot| / v_max':40} {worst_speed:12.9f}")
+    log(f"{'worst excursion beyond a limit [rad]':40} {worst_excursion:12.2e}")
+    wall = summary["wall_s"]
+    log(
+        f"{'execute_step wall time [ms]':40} median {1000 * wall['median']:.1f}, "
+        f"p99 {1000 * wall['p99']:.1f}, max {1000 * wall['max']:.1f}"
     )
+    log("cases with: " + ", ".join(f"{k} {v}" for k, v in summary["features"].items()))
+    for message in messages:
+        log(f"  {message[:200]}")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runs", type=int, default=RUNS, help=f"cases (default {RUNS})")
+    parser.add_argument("--seed", type=int, default=20240601, help="random seed")
+    parser.add_argument(
+        "--record-every",
+        type=int,
+        default=10,
+        metavar="K",
+        help="record every K-th executor run each cycle (default 10; 0 = never)",
+    )
+    args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error(f"--runs must be >= 1, got {args.runs}")
+    summary = run(args.runs, args.seed, args.record_every)
+    print(json.dumps(summary))
     return 0
 
 

@@ -17,14 +17,6 @@ ratio ≥ 0.5 and p99 ≤ 10 ms at 32 connections. Loopback only; every run is b
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
-# Run as `python bench/http.py`, this file's folder comes first on sys.path, where this very
-# file would shadow the standard library's `http` package (imported by urllib and httpx).
-if sys.path and Path(sys.path[0] or ".").resolve() == Path(__file__).resolve().parent:
-    del sys.path[0]
-
 import asyncio
 import json
 import os
@@ -32,8 +24,10 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONNECTIONS = 32
