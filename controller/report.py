@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 import numpy as np
-from symbolink.core import AxisConflict, Range, UnknownNameError
+from symbolink.core import AxisConflict, Range
+from symbolink.core.errors import find_named
 
 from .monitoring import ConstraintRecord, MonitorEvent
 
@@ -193,10 +194,7 @@ class ExecutionReport:
         return all(s.reached for s in self.steps)
 
     def step(self, name: str) -> StepReport:
-        for s in self.steps:
-            if s.name == name:
-                return s
-        raise UnknownNameError("step", name, [s.name for s in self.steps])
+        return find_named(self.steps, name, "step")
 
     def to_wire(self) -> dict[str, object]:
         return {

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from .constraints import AxisConflict, LinkageConstraint
 from .designator import NO_SPAN, Span
-from .errors import UnknownNameError
+from .errors import find_named
 from .linkage import Linkage
 
 
@@ -101,10 +101,7 @@ class Translation:
         return all(s.compatible for s in self.steps)
 
     def step(self, name: str) -> ConstraintSet:
-        for s in self.steps:
-            if s.name == name:
-                return s
-        raise UnknownNameError("step", name, [s.name for s in self.steps])
+        return find_named(self.steps, name, "step")
 
     def to_wire(self) -> dict[str, object]:
         return {

@@ -46,3 +46,13 @@ class ConstraintError(SymbolinkError):
     """A constraint was built with values that cannot describe a linkage constraint."""
 
     title = "invalid constraint"
+
+
+def find_named(items: Iterable, name: str, kind: str):
+    """The first of ``items`` whose ``.name`` is ``name``; else :class:`UnknownNameError`
+    naming ``kind`` and listing the names there are."""
+    items = tuple(items)
+    for item in items:
+        if item.name == name:
+            return item
+    raise UnknownNameError(kind, name, [item.name for item in items])
