@@ -49,11 +49,11 @@ def run_check(args: argparse.Namespace) -> int:
             {"consistent": True, "source": str(kb.source_path), "digest": kb.digest, **stats}
         )
         return 0
-    print(f"ontology   {kb.source_path}")
-    print(f"digest     {kb.digest[:16]}")
-    print(f"consistent yes (HermiT)   loaded in {elapsed:.2f} s")
+    print(f"{'ontology':<14} {kb.source_path}")
+    print(f"{'digest':<14} {kb.digest[:16]}")
+    print(f"{'consistent':<14} yes (HermiT), loaded in {elapsed:.2f} s")
     for key, value in stats.items():
-        print(f"{key:<10} {value}")
+        print(f"{key:<14} {value}")
     return 0
 
 
