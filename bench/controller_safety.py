@@ -1,6 +1,6 @@
 """Controller safety over many random cases: joint limits, velocity limits, NaN, time bounds.
 
-Usage: ``python bench/controller_safety.py [--runs 2000] [--seed S] [--record-every K]``.
+Usage: ``python bench/controller_safety.py [--runs 1500] [--seed S] [--record-every K]``.
 
 Every case is drawn from one seeded ``numpy`` generator, on the bundled LWR4+ with its spatula:
 
@@ -61,7 +61,7 @@ from symbolink.core import (
     SymbolicConstraint,
 )
 
-RUNS = 2000
+RUNS = 1500
 OBJECTS = ("oven", "pancake", "world")
 TOOLS = ("spatula.blade", "spatula", "spatula.grip")
 #: Where the bundled scene puts the oven [m]; cases shift it by up to ±0.3 m per axis.

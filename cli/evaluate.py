@@ -35,7 +35,10 @@ def register(subparsers) -> None:
         "0.1 m forward and 0.15 m up), 'X,Y,Z' or 'X,Y,Z@OX,OY,OZ' in metres",
     )
     parser.add_argument(
-        "--jobs", type=int, default=1, help="worker processes (default 1; 0 = all cores)"
+        "--jobs",
+        type=int,
+        default=1,
+        help="worker processes (default 1; 0 = all cores)",
     )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
@@ -54,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         trials=args.trials,
         seed=args.seed,
         box=parse_box(args.box),
-        jobs=args.jobs if args.jobs > 0 else (os.cpu_count() or 1),
+        jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
     translation = translate_file(args.plan or bundled_plan(), args)
     robot, scene = load_robot_and_scene(args)

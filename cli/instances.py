@@ -8,7 +8,12 @@ from pathlib import Path
 
 from symbolink.core import UnknownNameError
 
-from .common import add_execution_options, bundled_plan, load_kb, load_robot_and_scene
+from .common import (
+    add_execution_options,
+    bundled_plan,
+    load_kb,
+    load_robot_and_scene,
+)
 from .main import EXIT_OK
 
 
@@ -44,9 +49,12 @@ def _step_without(plan, step_name: str, drop: str):
 def run(args: argparse.Namespace) -> int:
     from symbolink.evaluation.figures import instances_figure
     from symbolink.evaluation.instances import check_reachable, sample_instances
+    from symbolink.evaluation.protocol import EvaluationError
     from symbolink.grammar import parse_file
     from symbolink.kb import translate_plan
 
+    if args.n < 1:
+        raise EvaluationError(f"--n must be >= 1 instances, got {args.n}")
     plan = parse_file(args.plan or bundled_plan())
     kb = load_kb(args)
     translation = translate_plan(plan, kb)

@@ -1,7 +1,8 @@
 """``symbolink`` command line: one module per subcommand, each with ``register(subparsers)``.
 
-Exit codes: 0 success, 1 the work ran but found a problem (inconsistent KB, unreached step),
-2 bad input (syntax error, unknown name, unreadable file). Errors are printed without a traceback.
+Exit codes: 0 success, 1 the work ran but found a problem (an incompatible or unreached step;
+``kb check`` finding the ontology inconsistent), 2 bad input (syntax error, unknown name,
+unreadable file, an unusable ontology). Errors are printed without a traceback.
 """
 
 from __future__ import annotations

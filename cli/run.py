@@ -36,7 +36,11 @@ def register(subparsers) -> None:
         "--plot", type=Path, default=None, metavar="FILE.png", help="draw every axis over time"
     )
     parser.add_argument(
-        "--timeout", type=float, default=60.0, metavar="S", help="simulated seconds per step"
+        "--timeout",
+        type=float,  # ExecutionOptions refuses 0, negatives, NaN and inf with the reason
+        default=60.0,
+        metavar="S",
+        help="simulated seconds per step",
     )
     parser.set_defaults(func=run)
 

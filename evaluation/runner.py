@@ -53,7 +53,9 @@ class EvaluationConfig:
         if self.trials < 1:
             raise EvaluationError(f"trials must be >= 1, got {self.trials}")
         if self.jobs < 1:
-            raise EvaluationError(f"jobs must be >= 1, got {self.jobs}")
+            raise EvaluationError(
+                f"jobs must be >= 1 (on the command line 0 means all cores), got {self.jobs}"
+            )
 
 
 @dataclass(frozen=True)

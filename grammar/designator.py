@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+import sys
 from importlib import resources
 
 from lark import Lark, Token, Transformer
@@ -112,10 +113,24 @@ def _unescape(token: Token) -> str:
 
 
 def _number(token: Token) -> Number:
+    """A NUMBER token as an exact int or a float; beyond the float range a located error.
+
+    An integer literal is checked by its digit count before ``int()`` runs, so a
+    100,000-digit literal neither hits Python's int-string limit nor converts slowly.
+    """
     text = str(token)
-    value: float = float(text) if any(c in text for c in ".eE") else int(text)
-    if not math.isfinite(value):
-        raise Located(f"number {text} is too large", token.line, token.column)
+    if any(c in text for c in ".eE"):
+        value: float = float(text)  # no length limit; overflows to inf instead of raising
+        too_large = not math.isfinite(value)
+    else:
+        too_large = len(text.lstrip("+-")) > 309
+        value = 0 if too_large else int(text)
+        too_large = too_large or abs(value) > sys.float_info.max
+    if too_large:
+        shown = text if len(text) <= 24 else f"{text[:20]}... ({len(text)} characters)"
+        raise Located(
+            f"number {shown} is too large (the largest is about 1.8e308)", token.line, token.column
+        )
     return Number(value, _token_span(token))
 
 

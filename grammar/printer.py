@@ -34,6 +34,36 @@ _SYMBOL = re.compile(r"(?:[^\W\d]|[:*<>!/])[\w:*<>!/+.\-]*\Z")
 _VARIABLE = re.compile(r"\w[\w:*<>!/+.\-]*\Z")
 #: Lines longer than this are broken, one designator property per line.
 WIDTH = 88
+#: The printer recurses per nesting level; deeper trees are refused with a GrammarError.
+MAX_PRINT_DEPTH = 200
+
+
+def _children(node: Node) -> tuple[Node, ...]:
+    if isinstance(node, Binding):
+        return (node.value,)
+    if isinstance(node, Property):
+        return node.values
+    if isinstance(node, Form):
+        return node.args
+    if isinstance(node, Designator):
+        return node.properties
+    if isinstance(node, Perform):
+        return (node.action,)
+    return ()
+
+
+def _check_depth(roots: list[Node]) -> None:
+    """Refuse trees nested deeper than :data:`MAX_PRINT_DEPTH` (measured without recursion)."""
+    stack = [(root, 1) for root in roots]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_PRINT_DEPTH:
+            raise GrammarError(
+                f"cannot print: the instruction is nested more than {MAX_PRINT_DEPTH} levels "
+                "deep (the parser reads deeper trees only when its max_depth is raised)",
+                source="<printer>",
+            )
+        stack.extend((child, depth + 1) for child in _children(node))
 
 
 def _symbol(name: str, what: str = "symbol") -> str:
@@ -123,6 +153,7 @@ def _designator(node: Designator, indent: int) -> str:
 
 def format_instruction(instruction: Node) -> str:
     """One instruction (or any node) as text that parses back to an equal node."""
+    _check_depth([instruction])
     return _node(instruction)
 
 
@@ -143,6 +174,7 @@ def _is_bare(plan: Plan) -> bool:
 
 def format_plan(plan: Plan) -> str:
     """The plan as text that parses back to an equal :class:`Plan`."""
+    _check_depth([item.instruction for step in plan.steps for item in step.instructions])
     if _is_bare(plan):
         return "\n".join(_node(i.instruction) for i in plan.steps[0].instructions) + "\n"
     definitions: dict[str, NamedInstruction] = {}

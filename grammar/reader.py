@@ -134,13 +134,13 @@ def parse_file(
             data = stream.read(max_bytes + 1)
             if len(data) > max_bytes:
                 size = os.fstat(stream.fileno()).st_size
-                raise GrammarError(
-                    f"input is {size} bytes; the limit is {max_bytes}", source=source
-                )
+                # A pipe or device reports size 0: say only what was seen.
+                said = f"{size} bytes" if size > max_bytes else f"more than {max_bytes} bytes"
+                raise GrammarError(f"input is {said}; the limit is {max_bytes}", source=source)
     except FileNotFoundError:
-        raise GrammarError(f"no such file: {source}", source=source) from None
+        raise GrammarError("no such file", source=source) from None
     except IsADirectoryError:
-        raise GrammarError(f"{source} is a directory, not a plan file", source=source) from None
+        raise GrammarError("is a directory, not a plan file", source=source) from None
     except OSError as error:
         raise GrammarError(
             f"cannot read {source}: {error.strerror or error}", source=source

@@ -1,0 +1,56 @@
+"""Fixtures of the robustness tests: the fuzz and safety generators, the CLI as a subprocess.
+
+The generators live in the scripts that run them at full size (``scripts/fuzz_grammar.py``,
+``bench/controller_safety.py``); the tests load those files as modules, so a test and its
+script always exercise the same inputs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SYMBOLINK = Path(sys.executable).with_name("symbolink")
+
+
+def _load(relative: str, name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, ROOT / relative)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up while they are built
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def fuzz() -> ModuleType:
+    """``scripts/fuzz_grammar.py`` as a module: generators, mutators and checks."""
+    return _load("scripts/fuzz_grammar.py", "robustness_fuzz_grammar")
+
+
+@pytest.fixture(scope="session")
+def safety() -> ModuleType:
+    """``bench/controller_safety.py`` as a module: random cases and the checked run."""
+    return _load("bench/controller_safety.py", "robustness_controller_safety")
+
+
+@pytest.fixture(scope="session")
+def run_symbolink():
+    """``run_symbolink(*args)``: the installed ``symbolink`` command as a subprocess."""
+
+    def run(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [str(SYMBOLINK), *args],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            cwd=ROOT,
+        )
+
+    return run
