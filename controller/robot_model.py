@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from xml.etree import ElementTree
+from xml.parsers import expat
 
 import numpy as np
 import pinocchio as pin
@@ -196,6 +198,8 @@ def load_robot(
 
     Only revolute and prismatic joints with finite limits are supported (nq == nv); a continuous,
     planar or floating joint is refused with an error naming it (lock it or bound it in the URDF).
+    A missing file, a directory, and a file that is not XML with a ``<robot>`` root (with the
+    line and column of the XML error) are refused before the URDF parser sees them.
     """
     path = bundled_urdf_path() if urdf is None else Path(urdf)
     if allowed_dir is not None and urdf is not None:
@@ -207,8 +211,14 @@ def load_robot(
                 path=str(path),
                 allowed_dir=str(root),
             )
+    if path.is_dir():
+        raise RobotModelError(
+            f"robot file {str(path)!r} is a directory, not a URDF file", path=str(path)
+        )
     if not path.is_file():
-        raise RobotModelError(f"robot file {str(path)!r} does not exist", path=str(path))
+        problem = "is not a regular file" if path.exists() else "does not exist"
+        raise RobotModelError(f"robot file {str(path)!r} {problem}", path=str(path))
+    _check_urdf_xml(path)
     try:
         model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as error:
@@ -219,6 +229,46 @@ def load_robot(
         model = _lock_joints(model, tuple(locked_joints), locked_values, str(path))
     _check_joints(model, str(path))
     return RobotModel(model, model.name, str(path))
+
+
+def _check_urdf_xml(path: Path) -> None:
+    """Refuse a file that is not well-formed XML with a ``<robot>`` root, before Pinocchio.
+
+    urdfdom (inside :func:`pinocchio.buildModelFromUrdf`) writes its own XML errors to the
+    process' stderr; checking first gives one message naming the file, line and column.
+    The standard library's expat parser does not fetch external entities.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise RobotModelError(
+            f"cannot read robot file {str(path)!r}: {error.strerror or error}", path=str(path)
+        ) from None
+    if not data.strip():
+        raise RobotModelError(
+            f"cannot read robot file {str(path)!r}: the file is empty (a URDF is an XML file "
+            "with a <robot> root element)",
+            path=str(path),
+        )
+    try:
+        root = ElementTree.fromstring(data)
+    except ElementTree.ParseError as error:
+        line, column = error.position  # expat's column counts from 0
+        raise RobotModelError(
+            f"cannot read robot file {str(path)!r}: not well-formed XML at line {line}, column "
+            f"{column + 1}: {expat.ErrorString(error.code)} (a URDF is an XML file with a "
+            "<robot> root element)",
+            path=str(path),
+            line=line,
+            column=column + 1,
+        ) from None
+    if root.tag.rpartition("}")[2] != "robot":  # a default namespace is harmless
+        raise RobotModelError(
+            f"cannot read robot file {str(path)!r}: the XML root element is <{root.tag}>, not "
+            "<robot>; a URDF describes one robot in a <robot name=...> element",
+            path=str(path),
+            root=root.tag,
+        )
 
 
 def load_panda() -> RobotModel:

@@ -21,6 +21,24 @@ Null-space projectors
 Damping ``λ`` bounds the command near singular configurations (duplicate or rank-deficient
 rows): ``‖A⁺‖ ≤ 1/(2λ)``. With ``damping=0`` the plain minimum-norm least-squares solution is
 used and the projectors cut exactly at σ = 1e-6 · max(1, σ_max).
+
+Damping floor
+    Forming a Gram matrix ``AᵀA`` of m rows rounds its entries by about ``m · eps · ‖A‖_F²``,
+    and its eigenvalues by about ``nq · eps · ‖A‖_F²``. A λ² below that is lost: a
+    rank-deficient ``A`` then leaves ``AᵀA + λ²I`` exactly singular (``LinAlgError``, or NaN from
+    the unchecked LAPACK call) or with pivots of pure rounding noise, and the projector's taper
+    blocks or frees directions of pure noise. So the damping has a floor relative to the
+    Frobenius norm of the rows it acts on:
+
+    * the damped solves use ``λ_eff = max(λ, RELATIVE_DAMPING · ‖A_k‖_F)``, 1e-6, with ``A_k``
+      the level's weighted rows. The damped matrices then have a condition number of at most
+      about 1e12, and ``‖q̇‖ ≤ ‖b‖ / (2 λ_eff) ≤ ‖b‖ / (2λ)`` still holds;
+    * the projectors' taper uses ``max(λ, RELATIVE_TAPER · ‖A‖_F)``, 1e-7, with ``A`` the
+      stacked rows it blocks (rounding leaves null directions at σ ≲ 4e-8 ‖A‖_F). So a direction
+      with σ ≥ 1e-6 ‖A‖_F is still blocked exactly, much like the ``damping=0`` cut.
+
+    The floors act only where λ is below them (with the default λ = 1e-3: rows of norm above
+    1e3, or 1e4 for the taper). Elsewhere every result is bit for bit what it was without them.
 """
 
 from __future__ import annotations
@@ -40,6 +58,11 @@ _TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RA
 #: Relative singular-value cut of the projectors when damping = 0 (the Gram matrix squares σ,
 #: so rounding leaves null directions at σ ~ 1e-8 · σ_max).
 _EXACT_CUT = 1e-6
+#: Floors of the damping relative to the Frobenius norm of the rows (see "Damping floor"): in
+#: the damped solves, and in the projectors' taper.
+RELATIVE_DAMPING = 1e-6
+RELATIVE_TAPER = 1e-7
+_RELATIVE_DAMPING_SQ = RELATIVE_DAMPING * RELATIVE_DAMPING
 
 try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
     from numpy.linalg import _umath_linalg
@@ -121,6 +144,18 @@ def _check_level(index: int, level: object, nq: int) -> tuple[np.ndarray, np.nda
     return weights[:, None] * jacobian, weights * velocity
 
 
+def effective_damping(damping: float, squared_norm: float, relative: float) -> float:
+    """``max(λ, relative · ‖A‖_F)`` from ``λ`` and ``‖A‖_F²`` (the trace of either Gram matrix
+    of the rows ``A``), in the rows' units (see "Damping floor")."""
+    floor_sq = relative * relative * squared_norm
+    return math.sqrt(floor_sq) if floor_sq > damping * damping else damping
+
+
+def _trace(matrix: np.ndarray) -> float:
+    """The trace of a square float64 ``matrix`` as a Python float (cheap for small ones)."""
+    return math.fsum(matrix.diagonal().tolist())
+
+
 def _keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
     """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
     sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
@@ -157,21 +192,26 @@ def solve(
             raise ControllerInputError("secondary must be finite")
     qdot: np.ndarray | None = None  # None = nothing weighted yet (q̇ = 0, P = I)
     gram = projector = None
-    damping_sq = damping * damping
     last = len(levels) - 1
     for index, level in enumerate(levels):
         rows, target = _check_level(index, level, nq)
         if not rows.any():
             continue
         need_projector = secondary is not None or index < last
+        level_gram = rows.T @ rows
+        # the floored damping of this level's rows (module docstring, "Damping floor")
+        squared_norm = _trace(level_gram)
+        level_damping = effective_damping(damping, squared_norm, RELATIVE_DAMPING)
         if qdot is None:
-            gram = rows.T @ rows
+            gram = level_gram
             if damping > 0:
                 # one eigen-decomposition gives the damped solution and the projector
                 eigenvalues, vectors = np.linalg.eigh(gram)
-                qdot = vectors @ ((vectors.T @ (rows.T @ target)) / (eigenvalues + damping_sq))
+                damped = eigenvalues + level_damping * level_damping
+                qdot = vectors @ ((vectors.T @ (rows.T @ target)) / damped)
                 if need_projector:
-                    projector = (vectors * _keep(eigenvalues, damping)) @ vectors.T
+                    taper = effective_damping(damping, squared_norm, RELATIVE_TAPER)
+                    projector = (vectors * _keep(eigenvalues, taper)) @ vectors.T
                 continue
             qdot = np.linalg.lstsq(rows, target, rcond=None)[0]
         else:
@@ -179,13 +219,14 @@ def solve(
             residual = target - rows @ qdot
             if damping > 0:
                 hessian = restricted.T @ restricted
-                hessian.flat[:: nq + 1] += damping_sq
+                hessian.flat[:: nq + 1] += level_damping * level_damping
                 qdot += np.linalg.solve(hessian, restricted.T @ residual)
             else:
                 qdot += np.linalg.lstsq(restricted, residual, rcond=None)[0]
-            gram += rows.T @ rows
+            gram += level_gram
         if need_projector:
-            projector = _projector(gram, damping)
+            taper = effective_damping(damping, _trace(gram), RELATIVE_TAPER) if damping else 0.0
+            projector = _projector(gram, taper)
     if qdot is None:
         return np.zeros(nq) if secondary is None else secondary.copy()
     if secondary is not None:
@@ -217,6 +258,9 @@ def solve_rows(
     nq×nq Gram matrix (its directions of σ = 0 are kept whole; see the module docstring for the
     taper ``keep``). Without ``secondary`` there is no eigen-decomposition, only one solve.
 
+    The damped systems use the same floor ``λ_eff`` as :func:`solve` (module docstring, "Damping
+    floor"), so a λ below the rounding of the Gram matrix gives a finite q̇, not NaN.
+
     The control loop's fast path: nothing is checked, and rows of weight 0 should be left out
     (they change nothing but the cost).
     """
@@ -224,30 +268,35 @@ def solve_rows(
     if m == 0:
         return np.zeros(nq) if secondary is None else secondary.copy()
     damping_sq = damping * damping
-    if m <= nq:
-        if secondary is None:
-            gram = rows @ rows.T
-            gram += _damping_matrix(m, damping_sq)
-            return spd_solve(gram, target) @ rows
-        eigenvalues, vectors = symmetric_eigh(rows @ rows.T)
-        if eigenvalues[0] >= (BLOCK_RATIO * damping) ** 2:  # every direction blocked exactly
-            release = 1.0 / eigenvalues
-        else:
-            release = (1.0 - _keep(eigenvalues, damping)) / np.maximum(eigenvalues, damping_sq)
-        rotated = vectors.T @ rows  # Uᵀ A
-        coordinates = (target @ vectors) / (eigenvalues + damping_sq)
-        coordinates -= release * (rotated @ secondary)
-        qdot = coordinates @ rotated
-        qdot += secondary
-        return qdot
-    rhs = target @ rows
+    small = m <= nq
+    gram = rows @ rows.T if small else rows.T @ rows
+    # the floors (module docstring, "Damping floor"), inlined: ‖A‖_F² is the trace of either Gram
+    squared_norm = math.fsum(gram.diagonal().tolist())
+    floor_sq = _RELATIVE_DAMPING_SQ * squared_norm
+    floored = floor_sq > damping_sq
+    solve_sq = floor_sq if floored else damping_sq
     if secondary is None:
-        gram = rows.T @ rows
-        gram += _damping_matrix(nq, damping_sq)
-        return spd_solve(gram, rhs)
-    eigenvalues, vectors = symmetric_eigh(rows.T @ rows)
-    keep = _keep(eigenvalues, damping)
-    return vectors @ ((rhs @ vectors) / (eigenvalues + damping_sq) + keep * (secondary @ vectors))
+        if floored:
+            gram.flat[:: gram.shape[0] + 1] += solve_sq
+        else:
+            gram += _damping_matrix(gram.shape[0], damping_sq)
+        return spd_solve(gram, target) @ rows if small else spd_solve(gram, target @ rows)
+    taper = effective_damping(damping, squared_norm, RELATIVE_TAPER)
+    eigenvalues, vectors = symmetric_eigh(gram)
+    if not small:
+        keep = _keep(eigenvalues, taper)
+        rhs = target @ rows
+        return vectors @ ((rhs @ vectors) / (eigenvalues + solve_sq) + keep * (secondary @ vectors))
+    if eigenvalues[0] >= (BLOCK_RATIO * taper) ** 2:  # every direction blocked exactly
+        release = 1.0 / eigenvalues
+    else:
+        release = (1.0 - _keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
+    rotated = vectors.T @ rows  # Uᵀ A
+    coordinates = (target @ vectors) / (eigenvalues + solve_sq)
+    coordinates -= release * (rotated @ secondary)
+    qdot = coordinates @ rotated
+    qdot += secondary
+    return qdot
 
 
 def scale_to_velocity_limits(qdot: np.ndarray, v_max: np.ndarray | float) -> np.ndarray:

@@ -14,6 +14,7 @@ import tempfile
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Sequence
 from pathlib import Path
+from xml.parsers import expat
 
 import owlready2
 from owlready2 import reasoning as _reasoning
@@ -41,9 +42,10 @@ def check_rdfxml(data: bytes, path: str) -> None:
         root = ElementTree.fromstring(data)
     except ElementTree.ParseError as error:
         line, column = error.position
+        reason = expat.ErrorString(error.code)  # error.msg repeats the 0-based position
         raise OntologyLoadError(
             path,
-            f"not well-formed RDF/XML at line {line}, column {column + 1}: {error.msg}"
+            f"not well-formed RDF/XML at line {line}, column {column + 1}: {reason}"
             " (is the file truncated, or in another syntax? save it as RDF/XML)",
             line=line,
             column=column + 1,

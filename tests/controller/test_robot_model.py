@@ -132,6 +132,44 @@ def test_missing_and_broken_files_raise_clear_errors(tmp_path):
         load_robot(broken)
 
 
+def test_a_directory_is_named_as_such(tmp_path):
+    with pytest.raises(RobotModelError, match="is a directory, not a URDF file") as info:
+        load_robot(tmp_path)
+    assert "does not exist" not in str(info.value)
+    assert info.value.details["path"] == str(tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("content", "needles"),
+    [
+        ("this is not XML\n", ("not well-formed XML at line 1, column 1", "syntax error")),
+        ("<robot name='x'>\n  <link name='a'/>\n</robobo>", ("line 3, column 3", "mismatched")),
+        ("<html><body/></html>", ("root element is <html>, not <robot>",)),
+        ("  \n", ("the file is empty",)),
+    ],
+    ids=["text", "mismatched-tag", "wrong-root", "empty"],
+)
+def test_a_file_that_is_not_urdf_xml_is_refused_before_the_urdf_parser(
+    tmp_path, capfd, content, needles
+):
+    """Checked in Python first: one message with the XML error's line and (1-based) column, and
+    nothing from urdfdom on file descriptor 2 (capfd sees what C++ code writes there)."""
+    path = tmp_path / "robot.urdf"
+    path.write_text(content)
+    with pytest.raises(RobotModelError, match="cannot read robot file") as info:
+        load_robot(path)
+    for needle in needles:
+        assert needle in str(info.value)
+    assert str(path) in str(info.value)
+    assert capfd.readouterr().err == ""
+
+
+def test_a_namespaced_robot_root_still_reaches_the_urdf_parser(tmp_path):
+    path = tmp_path / "one.urdf"
+    path.write_text(_one_joint_urdf("revolute").replace("<robot ", "<robot xmlns='urn:x' ", 1))
+    assert load_robot(path).nq == 1
+
+
 def _one_joint_urdf(joint: str) -> str:
     return (
         "<robot name='one'><link name='base'/><link name='tip'/>"
