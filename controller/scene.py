@@ -24,10 +24,10 @@ from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Literal, NamedTuple
+from typing import Annotated, Literal, NamedTuple
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Strict, ValidationError, model_validator
 from symbolink.core import UnknownNameError
 
 from .errors import SceneError
@@ -384,13 +384,19 @@ class Scene:
 
 # -- the file format (pydantic at the edge) ---------------------------------------------------
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: JSON types are not coerced ("1" is no number, 1 no boolean; an integer is a number)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+#: Lax as containers only (json.loads gives lists); their numbers are strict.
+_Vec3 = Annotated[tuple[float, float, float], Strict(False)]
+_Vec4 = Annotated[tuple[float, float, float, float], Strict(False)]
 
 
 class _PoseFile(_Strict):
-    position: tuple[float, float, float]
-    quaternion: tuple[float, float, float, float] | None = None
-    rpy: tuple[float, float, float] | None = None
+    position: _Vec3
+    quaternion: _Vec4 | None = None
+    rpy: _Vec3 | None = None
 
     @model_validator(mode="after")
     def _one_rotation(self) -> _PoseFile:
@@ -408,7 +414,7 @@ class _ShapeFile(_Strict):
     kind: Literal["cylinder", "box"]
     radius: float | None = None
     height: float | None = None
-    size: tuple[float, float, float] | None = None
+    size: _Vec3 | None = None
 
     def shape(self, what: str) -> Shape:
         if self.kind == "cylinder":
@@ -430,8 +436,8 @@ class _ObjectFile(_PoseFile):
 class _ContactFile(_Strict):
     name: str
     object: str
-    point: tuple[float, float, float]
-    normal: tuple[float, float, float]
+    point: _Vec3
+    normal: _Vec3
     radius: float | None = None
     depth: float = 0.05
     stiffness: float | None = None

@@ -15,7 +15,7 @@ import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import anyio
 from fastapi import FastAPI
@@ -26,6 +26,7 @@ from .body_guard import BodyGuard
 from .cache import AnswerCache
 from .errors import OntologyRejected
 from .metrics import Metrics, MetricsMiddleware
+from .models import problem_schema
 from .problems import install_problem_handlers
 from .routers import check, execute, health, kb, problems, translate
 from .runtime import Runtime
@@ -66,6 +67,20 @@ def _watched_path(settings: Settings, state: KnowledgeState):
         return Path(snapshot.kb.source_path) if snapshot is not None else None
 
     return path
+
+
+def _document_problems(app: FastAPI) -> None:
+    """Put the problem-document schema the routes' error answers refer to into the OpenAPI
+    document (``problem_responses`` refers to it; no route returns it as a model)."""
+    build = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        document = build()  # built once, then cached by FastAPI
+        schemas = document.setdefault("components", {}).setdefault("schemas", {})
+        schemas.setdefault("ProblemOut", problem_schema())
+        return document
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def create_app(
@@ -116,6 +131,7 @@ def create_app(
     for router in routers:
         app.include_router(router)
     install_problem_handlers(app)
+    _document_problems(app)
 
     # Outermost last: metrics see everything, CORS wraps the guard's refusals too.
     app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)

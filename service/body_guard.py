@@ -7,7 +7,9 @@ For POST/PUT/PATCH with a body it answers, as a problem document:
 * 415 when the content type is not ``application/json`` (or ``application/*+json``), or names a
   charset other than UTF-8;
 * 400 when the body is not UTF-8 (with the byte offset), not JSON (with line and column), nests
-  too deep, or uses ``NaN`` / ``Infinity`` (not JSON, though Python's parser accepts them).
+  too deep, uses ``NaN`` / ``Infinity`` (not JSON, though Python's parser accepts them), or has
+  an integer of more than :data:`MAX_INTEGER_DIGITS` digits (which ``int()`` refuses). A number
+  beyond the float range is left to the schema, which refuses it at its field (not finite).
 
 A body that passes is handed on unchanged (replayed from memory; it is at most the limit).
 """
@@ -34,13 +36,40 @@ _METHODS_WITH_BODY = frozenset({"POST", "PUT", "PATCH"})
 #: A JSON string literal (skipped) or one of the non-JSON constants Python's parser accepts.
 _CONSTANT = re.compile(r'"(?:[^"\\]|\\.)*"|(-?Infinity|NaN)')
 
+#: A JSON string literal (skipped) or a JSON number.
+_NUMBER = re.compile(r'"(?:[^"\\]|\\.)*"|(-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)')
+
+#: Most digits of a JSON integer: Python's default limit of integer-string conversion.
+MAX_INTEGER_DIGITS = 4300
+
 
 class _NotJson(ValueError):
     """A JSON constant (NaN, Infinity, -Infinity) that JSON itself does not have."""
 
 
+class _BadNumber(ValueError):
+    """A JSON integer Python cannot convert: ``args`` = (its literal, why)."""
+
+
 def _reject_constant(name: str) -> float:
     raise _NotJson(name)
+
+
+def _parse_int(literal: str) -> int:
+    digits = len(literal) - literal.startswith("-")
+    if digits > MAX_INTEGER_DIGITS:
+        raise _BadNumber(
+            literal, f"an integer of {digits} digits (at most {MAX_INTEGER_DIGITS} are accepted)"
+        )
+    try:
+        return int(literal)
+    except ValueError:  # a lower limit set by sys.set_int_max_str_digits
+        raise _BadNumber(literal, f"an integer of {digits} digits (too many)") from None
+
+
+def _line_column(text: str, where: int) -> tuple[int, int]:
+    """1-based line and column of the character at offset ``where``."""
+    return text.count("\n", 0, where) + 1, where - (text.rfind("\n", 0, where) + 1) + 1
 
 
 def _is_json(content_type: str) -> tuple[bool, str | None]:
@@ -68,17 +97,26 @@ def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
             {"position": error.start},
         )
     try:
-        json.loads(text, parse_constant=_reject_constant)
+        json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
     except _NotJson as error:
         where = next(
             (m.start(1) for m in _CONSTANT.finditer(text) if m.group(1)), text.find(str(error))
         )
-        line = text.count("\n", 0, where) + 1
-        column = where - (text.rfind("\n", 0, where) + 1) + 1
+        line, column = _line_column(text, where)
         return (
             "malformed-body",
             f"{error} is not a JSON value (line {line}, column {column}); JSON has no "
             "NaN or Infinity: send a finite number, or null for an unbounded range end",
+            {"line": line, "column": column, "position": where},
+        )
+    except _BadNumber as error:
+        literal, why = error.args
+        # json.loads parses in order: the first number spelled so is the one it refused.
+        where = next((m.start(1) for m in _NUMBER.finditer(text) if m.group(1) == literal), 0)
+        line, column = _line_column(text, where)
+        return (
+            "malformed-body",
+            f"{why} at line {line}, column {column}; send a smaller number",
             {"line": line, "column": column, "position": where},
         )
     except json.JSONDecodeError as error:

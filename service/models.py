@@ -1,15 +1,24 @@
 """The service's request and response models, and the ONE place they become core types.
 
-Request models are strict: unknown fields are refused, numbers must be finite (JSON has no NaN
-or Infinity; an unbounded range end is ``null``). Response models describe DESIGN.md's wire
-format for the OpenAPI document; answers are produced by the core types' ``to_wire()``.
+Request models are strict: unknown fields are refused, JSON types are not coerced (``"1"`` is
+not a number, ``true`` is not ``1``, ``1`` is not ``true``; a JSON integer is a valid number),
+numbers must be finite (JSON has no NaN or Infinity; an unbounded range end is ``null``).
+Response models describe DESIGN.md's wire format for the OpenAPI document; answers are produced
+by the core types' ``to_wire()``.
 """
 
 from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StringConstraints,
+    model_validator,
+)
 from symbolink.core import (
     AxisRule,
     ConstraintSource,
@@ -37,7 +46,18 @@ DEFAULT_STEP = "main"
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    # strict: no coercion between JSON types; strict mode still takes a JSON integer for a float.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True, strict=True)
+
+
+def _not_a_boolean(value: Any) -> Any:
+    # Literal[0, 1] matches True and False even in strict mode (True == 1 in Python).
+    if isinstance(value, bool):
+        raise ValueError("a weight is the integer 0 or 1, not a boolean")
+    return value
+
+
+Weight = Annotated[Literal[0, 1], BeforeValidator(_not_a_boolean)]
 
 
 # -- plans: text or triples ---------------------------------------------------------------------
@@ -255,7 +275,7 @@ class ChainWire(_Strict):
     forces: SixRanges | None = Field(
         default=None, description="[lo, hi] per axis, [N] or [N m]; default: all free."
     )
-    weights: Annotated[list[Literal[0, 1]], Field(min_length=6, max_length=6)]
+    weights: Annotated[list[Weight], Field(min_length=6, max_length=6)]
     priority: int = Field(default=0, ge=0, le=16)
     sources: list[SourceWire] = Field(default_factory=list, max_length=256)
 
@@ -415,18 +435,28 @@ class ProblemOut(_Answer):
     instance: str
 
 
+#: Where the OpenAPI document keeps :class:`ProblemOut` (``app.py`` puts it there).
+PROBLEM_SCHEMA_REF = "#/components/schemas/ProblemOut"
+
+
 def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI ``responses`` entries: a problem document for each status."""
+    """OpenAPI ``responses`` entries: a problem document (``application/problem+json``, the
+    only media type error answers have) for each status."""
     from http import HTTPStatus
 
+    # No "model": FastAPI would put its schema under the route's media type, application/json.
     return {
         status: {
-            "model": ProblemOut,
             "description": HTTPStatus(status).phrase + " (problem details)",
-            "content": {"application/problem+json": {}},
+            "content": {"application/problem+json": {"schema": {"$ref": PROBLEM_SCHEMA_REF}}},
         }
         for status in statuses
     }
+
+
+def problem_schema() -> dict[str, Any]:
+    """The JSON schema of :class:`ProblemOut` for the document's ``components/schemas``."""
+    return ProblemOut.model_json_schema(ref_template="#/components/schemas/{model}")
 
 
 # -- knowledge base -----------------------------------------------------------------------------

@@ -47,20 +47,34 @@ class Runtime:
         return (folder if folder is not None else bundled_robots_dir()).resolve()
 
     def known_robots(self) -> list[str]:
+        """The URDF files of the robots folder that :meth:`resolve_robot` accepts (relative
+        names, sorted): a symlink out of the folder is not listed."""
         folder = self.robots_dir
         if not folder.is_dir():
             return []
-        return sorted(str(p.relative_to(folder)) for p in folder.rglob("*.urdf") if p.is_file())
+        names = (str(p.relative_to(folder)) for p in folder.rglob("*.urdf"))
+        return sorted(name for name in names if self._inside(folder, name) is not None)
+
+    @staticmethod
+    def _inside(folder: Path, name: str) -> Path | None:
+        """The resolved URDF file ``name`` names inside ``folder``; None when it names none (an
+        absolute path, ``..``, a NUL byte, a symlink out of the folder, not a ``.urdf`` file)."""
+        if not name or "\x00" in name:
+            return None
+        candidate = Path(name)
+        if candidate.is_absolute() or ".." in candidate.parts:
+            return None
+        try:
+            resolved = (folder / candidate).resolve()
+            inside = resolved.is_relative_to(folder) and resolved.is_file()
+        except (OSError, ValueError):  # a name the file system cannot look up
+            return None
+        return resolved if inside and resolved.suffix.lower() == ".urdf" else None
 
     def resolve_robot(self, name: str) -> Path:
         """The URDF file ``name`` inside the robots folder, or :class:`RobotNotAllowed`."""
-        folder = self.robots_dir
-        candidate = Path(name)
-        inside = False
-        if not candidate.is_absolute() and ".." not in candidate.parts:
-            resolved = (folder / candidate).resolve()
-            inside = resolved.is_relative_to(folder) and resolved.is_file()
-        if not inside or resolved.suffix.lower() != ".urdf":
+        resolved = self._inside(self.robots_dir, name)
+        if resolved is None:
             known = self.known_robots()
             raise RobotNotAllowed(
                 f"robot {name!r} is not a URDF file in the robots folder; known: "
@@ -72,20 +86,49 @@ class Runtime:
 
     def robot(self, name: str | None) -> RobotModel:
         """A private copy of robot ``name`` (None: the bundled one), loaded once."""
+        from symbolink.controller.errors import RobotModelError
         from symbolink.controller.robot_model import load_robot
 
         key = "" if name is None else str(self.resolve_robot(name))
         with self._lock:
             model = self._robots.get(key)
             if model is None:
-                if name is None:
-                    model = load_robot()
-                else:
-                    model = load_robot(key, allowed_dir=self.robots_dir)
+                try:
+                    if name is None:
+                        model = load_robot()
+                    else:
+                        model = load_robot(key, allowed_dir=self.robots_dir)
+                except RobotModelError as error:
+                    raise self._as_client_sees_it(error, key, name) from None
                 if len(self._robots) >= self.MAX_ROBOTS:
                     self._robots.pop(next(iter(self._robots)))
                 self._robots[key] = model
         return model.copy()
+
+    def _as_client_sees_it(self, error: Any, path: str, name: str | None) -> Any:
+        """``error`` (a RobotModelError) with the server's paths replaced: the robot file by the
+        name the client sent (the bundled one by its file name), the robots folder by words."""
+        from symbolink.controller.robot_model import bundled_urdf_path
+
+        if name is None:
+            path, name = str(bundled_urdf_path()), bundled_urdf_path().name
+        folder = str(self.robots_dir)
+        replacements = [(path, name), (folder, "the robots folder")]
+
+        def scrub(value: Any) -> Any:
+            if isinstance(value, str):
+                for server, client in replacements:
+                    value = value.replace(server, client)
+                return value
+            if isinstance(value, list | tuple):
+                return [scrub(item) for item in value]
+            return value
+
+        details = {key: scrub(value) for key, value in error.details.items()}
+        if "path" in details:
+            details["path"] = name
+        details.pop("allowed_dir", None)
+        return type(error)(scrub(error.message), **details)
 
     def scene(self, inline: dict[str, Any] | None) -> Scene:
         """The inline scene, or the bundled one (loaded once)."""

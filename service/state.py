@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import gc
 import logging
+import re
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import PurePath
 from typing import TYPE_CHECKING, Any
 
 from symbolink.core import SymbolinkError
@@ -103,12 +105,18 @@ class KnowledgeState:
         return self._current is not None
 
     def require(self) -> KnowledgeBase:
-        """The serving knowledge base; :class:`KnowledgeNotReady` (503) before the first load."""
+        """The serving knowledge base; :class:`KnowledgeNotReady` (503) before the first load.
+
+        The refusal goes to any client: it gives the reason of a failed load without the
+        server's paths (the ontology by its file name); ``/readyz`` has the operator's view.
+        """
         snapshot = self._current
         if snapshot is None:
             failure = self._last_failure
-            why = f"; the last load failed: {failure.error}" if failure is not None else ""
-            raise KnowledgeNotReady(f"the knowledge base is not loaded yet{why}")
+            why = ""
+            if failure is not None:
+                why = f"; the last load failed: {_without_paths(failure)}"
+            raise KnowledgeNotReady(f"the knowledge base is not loaded yet{why} (see /readyz)")
         return snapshot.kb
 
     # -- replacing --------------------------------------------------------------------------
@@ -185,6 +193,20 @@ class KnowledgeState:
             attempt.error,
             f"; {previous.kb.digest} keeps serving" if previous is not None else "",
         )
+
+
+#: An absolute file path (two or more components) that is not part of a URL or an IRI.
+_ABSOLUTE_PATH = re.compile(r"(?<![\w.:/~-])/(?:[^\s/'\"`:;,()]+/)+([^\s/'\"`:;,()]+)")
+
+
+def _without_paths(failure: LoadAttempt) -> str:
+    """The failure's message with every absolute path shortened to its file name."""
+    message = failure.error or failure.title or "unknown error"
+    path = failure.details.get("path")
+    if isinstance(path, str) and path:
+        message = message.replace(path, PurePath(path).name)
+    message = message.replace("file:///", "/")  # a file URL is a path too
+    return _ABSOLUTE_PATH.sub(lambda m: m.group(1), message)
 
 
 def _jsonable(details: object) -> dict[str, Any]:

@@ -32,7 +32,9 @@ async def check(body: CheckRequest, services: ServicesDep) -> Response:
     the rank test over `samples` random robot configurations.
     """
     settings = services.settings
-    if body.samples > settings.max_rank_samples:
+    # Only a rank test samples configurations: without one, `samples` (default 32) asks for no
+    # work, so a server allowing fewer still checks Eq. 6.
+    if body.wants_rank_test and body.samples > settings.max_rank_samples:
         raise LimitExceeded(
             f"samples {body.samples} exceeds the limit of {settings.max_rank_samples}",
             limit=settings.max_rank_samples,

@@ -96,6 +96,28 @@ def _cached_listing(request: Request, services: Any, name: str, build: Any) -> R
     return Response(answer, media_type="application/json", headers=headers)
 
 
+_ETAG = {
+    "ETag": {
+        "description": "The serving snapshot's digest, quoted; send it back as `If-None-Match`.",
+        "schema": {"type": "string"},
+    },
+    "Cache-Control": {
+        "description": "`no-cache`: revalidate with the ETag.",
+        "schema": {"type": "string"},
+    },
+}
+
+#: The listings' answers: 200 with the ETag, 304 when ``If-None-Match`` names it, 503.
+LISTING_RESPONSES: dict[int | str, dict[str, Any]] = {
+    200: {"headers": _ETAG},
+    304: {
+        "description": "Not Modified: `If-None-Match` names the serving snapshot's ETag (no body).",
+        "headers": _ETAG,
+    },
+    **problem_responses(503),
+}
+
+
 @router.get("", response_model=KnowledgeInfoOut, responses=problem_responses(503))
 async def kb_info(services: ServicesDep) -> dict[str, Any]:
     """The serving snapshot: digest, source file, when it was loaded, counts."""
@@ -105,19 +127,19 @@ async def kb_info(services: ServicesDep) -> dict[str, Any]:
     return snapshot.to_wire()
 
 
-@router.get("/actions", response_model=list[ActionOut], responses=problem_responses(503))
+@router.get("/actions", response_model=list[ActionOut], responses=LISTING_RESPONSES)
 async def actions(request: Request, services: ServicesDep) -> Response:
     """Actions with their relation→axis rules, position/force kind and phrases."""
     return _cached_listing(request, services, "kb/actions", actions_wire)
 
 
-@router.get("/objects", response_model=list[ObjectOut], responses=problem_responses(503))
+@router.get("/objects", response_model=list[ObjectOut], responses=LISTING_RESPONSES)
 async def objects(request: Request, services: ServicesDep) -> Response:
     """Objects and parts with their sizes [m], linkage, parts and KnowRob alignment."""
     return _cached_listing(request, services, "kb/objects", objects_wire)
 
 
-@router.get("/synonyms", response_model=list[SynonymOut], responses=problem_responses(503))
+@router.get("/synonyms", response_model=list[SynonymOut], responses=LISTING_RESPONSES)
 async def synonyms(request: Request, services: ServicesDep) -> Response:
     """Every phrase the synonym lookup knows, the action it names and its move/keep mode."""
     return _cached_listing(request, services, "kb/synonyms", synonyms_wire)

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from starlette.exceptions import HTTPException
 
+from ..models import problem_responses
 from ..problems import PROBLEM_TYPES
 
 router = APIRouter(tags=["operations"])
@@ -19,9 +20,30 @@ async def problem_types() -> list[dict[str, object]]:
     ]
 
 
-@router.get("/problems/{slug}", summary="One problem type")
-async def problem_type(slug: str) -> dict[str, object]:
-    """The meaning of the problem type `/problems/<slug>`."""
+#: ``slug`` is read from the path rather than declared as a parameter: a declared one makes
+#: FastAPI document a 422 validation error, which a string path segment can never cause.
+_SLUG = {
+    "parameters": [
+        {
+            "name": "slug",
+            "in": "path",
+            "required": True,
+            "schema": {"type": "string", "title": "Slug"},
+            "description": "A problem type's slug, e.g. `syntax-error`.",
+        }
+    ]
+}
+
+
+@router.get(
+    "/problems/{slug}",
+    summary="One problem type",
+    responses=problem_responses(404),
+    openapi_extra=_SLUG,
+)
+async def problem_type(request: Request) -> dict[str, object]:
+    """The meaning of the problem type `/problems/<slug>` (404 for an unknown slug)."""
+    slug = str(request.path_params["slug"])
     kind = PROBLEM_TYPES.get(slug)
     if kind is None:
         raise HTTPException(

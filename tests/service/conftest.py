@@ -1,4 +1,8 @@
-"""Shared fixtures: the bundled KB loaded once per session, apps and clients around it."""
+"""Shared fixtures: the bundled KB loaded once per session, apps and clients around it.
+
+Helpers the tests import (``assert_problem``, ``edit_owl``, ...) are in ``service_helpers.py``:
+a conftest is not a module to import from (another folder's ``conftest`` may be the one found).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import rdflib
 from symbolink.kb import KnowledgeBase, bundled_ontology_path, load_knowledge
 from symbolink.service.app import create_app
 from symbolink.service.settings import Settings
@@ -17,10 +20,6 @@ from symbolink.service.settings import Settings
 with warnings.catch_warnings():  # starlette's note about httpx2; the client works the same
     warnings.simplefilter("ignore")
     from fastapi.testclient import TestClient
-
-SL = rdflib.Namespace("http://symbolink.dev/ontology/symbolink.owl#")
-PROBLEM_JSON = "application/problem+json"
-TOKEN = "s3cret-token-for-tests"
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -74,27 +73,3 @@ def owl_copy(tmp_path: Path) -> Path:
     target = tmp_path / "copy.owl"
     shutil.copyfile(bundled_ontology_path(), target)
     return target
-
-
-def edit_owl(path: Path, edit: Callable[[rdflib.Graph], None]) -> Path:
-    """Apply ``edit(graph)`` to the RDF/XML file at ``path`` with rdflib; save as RDF/XML."""
-    graph = rdflib.Graph()
-    graph.parse(path, format="xml")
-    edit(graph)
-    graph.serialize(destination=path, format="xml")
-    return path
-
-
-def assert_problem(response: Any, status: int, slug: str | None = None) -> dict[str, Any]:
-    """The response is an RFC 9457 problem of ``status`` (and type ``/problems/<slug>``)."""
-    assert response.status_code == status, response.text
-    assert response.headers["content-type"].startswith(PROBLEM_JSON), response.headers
-    body = response.json()
-    for member in ("type", "title", "status", "detail", "instance"):
-        assert member in body, body
-    assert body["status"] == status
-    assert body["detail"]
-    if slug is not None:
-        assert body["type"] == f"/problems/{slug}", body
-    assert "Traceback" not in response.text
-    return body

@@ -6,7 +6,7 @@ import copy
 from pathlib import Path
 
 import pytest
-from conftest import assert_problem
+from service_helpers import assert_problem
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 FREE = [None, None]
@@ -111,6 +111,9 @@ def test_the_sources_give_conflicts_their_names(client):
         (lambda c: c["positions"].__setitem__(2, [0.5, 0.1]), "lo 0.5 > hi 0.1"),
         (lambda c: c["positions"].append(FREE), "positions"),
         (lambda c: c["weights"].__setitem__(0, 2), "weights"),
+        (lambda c: c["weights"].__setitem__(2, True), "weights"),  # a boolean is not 1
+        (lambda c: c["positions"].__setitem__(2, ["0.1", None]), "positions"),  # nor "0.1" 0.1
+        (lambda c: c.__setitem__("priority", 1.0), "priority"),  # nor 1.0 an integer
         (lambda c: c.__setitem__("linkage", "spherical"), "linkage"),
         (lambda c: c.__setitem__("axes", ["x", "y", "z", "roll", "pitch", "yaw"]), "axes"),
         (lambda c: c["positions"].__setitem__(0, [1.0]), "positions"),
@@ -185,6 +188,13 @@ def test_too_many_samples_are_refused(make_client):
     )
     problem = assert_problem(response, 422, "limit-exceeded")
     assert (problem["limit"], problem["requested"]) == (8, 9)
+
+
+def test_samples_are_not_limited_without_a_rank_test(make_client):
+    # The default `samples` (32) asks for no work when nothing is sampled.
+    client = make_client(max_rank_samples=8)
+    assert check(client, chain({2: [0, 1]}))["compatible"] is True
+    assert check(client, chain({2: [0, 1]}), samples=1000)["compatible"] is True
 
 
 def test_a_robot_outside_the_robots_folder_is_refused_with_the_known_ones(client, tmp_path):

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from conftest import assert_problem
+from service_helpers import assert_problem
 from symbolink.service.app import create_app
 from symbolink.service.settings import Settings
 
@@ -138,7 +138,24 @@ def test_a_broken_urdf_in_the_folder_is_a_422(make_client, tmp_path):
     (folder / "broken.urdf").write_text("<robot name='x'><link name='a'></robot>")
     client = make_client(robots_dir=folder)
     body = {"triples": [["lift", "spatula"]], "robot": "broken.urdf", "options": FAST}
-    assert_problem(client.post("/v1/execute", json=body), 422, "invalid-robot")
+    problem = assert_problem(client.post("/v1/execute", json=body), 422, "invalid-robot")
+    # The robot by the name the client sent; the server's folder is nobody else's business.
+    assert "'broken.urdf'" in problem["detail"]
+    assert problem["path"] == "broken.urdf"
+    assert str(tmp_path) not in json.dumps(problem)
+
+
+def test_a_robot_name_with_a_nul_byte_is_not_allowed(make_client, tmp_path):
+    from symbolink.controller import bundled_urdf_path
+
+    folder = tmp_path / "robots"
+    folder.mkdir()
+    (folder / "arm.urdf").write_bytes(bundled_urdf_path().read_bytes())
+    (folder / "out.urdf").symlink_to(bundled_urdf_path())  # a symlink out: refused, not listed
+    client = make_client(robots_dir=folder)
+    body = {"triples": [["lift", "spatula"]], "robot": "arm.urdf\u0000", "options": FAST}
+    problem = assert_problem(client.post("/v1/execute", json=body), 422, "robot-not-allowed")
+    assert problem["known"] == ["arm.urdf"]
 
 
 def test_an_inline_scene_is_used(client):

@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import assert_problem
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from service_helpers import assert_problem
 from symbolink.service.body_guard import check_json_body
 
 JSON = {"content-type": "application/json"}
@@ -97,6 +97,17 @@ def test_a_nan_inside_a_string_is_just_text():
     slug, _, where = check_json_body(b'{"text": "NaN", "x": NaN}')
     assert slug == "malformed-body"
     assert where["column"] == len('{"text": "NaN", "x": ') + 1
+
+
+def test_an_integer_too_long_for_python_is_400_at_its_place():
+    # Python's int() refuses more than 4300 digits; the same digits inside a string are text.
+    digits = "7" * 4301
+    body = f'{{"text": "{digits}",\n "x": [1, -{digits}]}}'.encode()
+    slug, detail, where = check_json_body(body)
+    assert slug == "malformed-body"
+    assert "4301 digits" in detail
+    assert (where["line"], where["column"]) == (2, len(' "x": [1, ') + 1)
+    assert check_json_body(f'{{"x": {"7" * 4300}}}'.encode()) is None  # the limit itself
 
 
 def test_a_number_too_large_for_a_float_is_refused_by_the_schema(client):

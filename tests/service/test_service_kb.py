@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from conftest import assert_problem
+from service_helpers import assert_problem
 
 
 def test_the_kb_info_names_the_serving_snapshot(client, kb):
@@ -72,3 +72,4 @@ def test_before_a_kb_is_loaded_the_listings_are_503(make_client, tmp_path):
     for path in ("/v1/kb", "/v1/kb/actions", "/v1/kb/objects", "/v1/kb/synonyms"):
         problem = assert_problem(client.get(path), 503, "kb-not-ready")
         assert "missing.owl" in problem["detail"] or "not loaded" in problem["detail"]
+        assert str(tmp_path) not in problem["detail"]

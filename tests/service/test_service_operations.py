@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from conftest import assert_problem
+from service_helpers import assert_problem
 from symbolink.service.settings import Settings, get_settings
 
 
@@ -53,7 +53,10 @@ def test_a_failed_first_load_is_503_with_the_reason(make_client, tmp_path):
     problem = assert_problem(
         client.post("/v1/translate", json={"triples": [["lift", "spatula"]]}), 503, "kb-not-ready"
     )
-    assert "broken.owl" in problem["detail"]
+    assert "broken.owl" in problem["detail"]  # the file by its name, for any client
+    assert str(tmp_path) not in problem["detail"]  # not where the server keeps it
+    assert "/readyz" in problem["detail"]
+    assert str(broken) in status["last_error"]["error"]  # the operator's view has the path
     assert client.post("/v1/translate", json={"text": "x"}).headers["retry-after"] == "1"
     assert "symbolink_kb_loaded 0.0" in client.get("/metrics").text
 
@@ -164,6 +167,17 @@ def test_the_openapi_document_has_every_endpoint_with_examples_and_problems(clie
     assert "examples" in schemas["CheckRequest"]
     assert "examples" in schemas["TranslationOut"]
     assert "401" in paths["/v1/kb/reload"]["post"]["responses"]
+    # Error answers are documented as what they are: problem documents, nothing else.
+    problem = {"$ref": "#/components/schemas/ProblemOut"}
+    assert translate["responses"]["422"]["content"] == {
+        "application/problem+json": {"schema": problem}
+    }
+    assert set(schemas["ProblemOut"]["required"]) >= {"type", "title", "status", "detail"}
+    assert "HTTPValidationError" not in schemas  # FastAPI's 422 shape is never sent
+    one_type = paths["/problems/{slug}"]["get"]["responses"]
+    assert set(one_type) == {"200", "404"}
+    assert "304" in paths["/v1/kb/actions"]["get"]["responses"]
+    assert schemas["ProblemOut"]["examples"]
 
 
 def _rounded(value):

@@ -6,7 +6,7 @@ import time
 
 import pytest
 import rdflib
-from conftest import SL, TOKEN, assert_problem, edit_owl
+from service_helpers import SL, TOKEN, assert_problem, edit_owl
 
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 HOIST = {"triples": [["hoist", "spatula"]]}

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import assert_problem
+from service_helpers import assert_problem
 from symbolink.core import Linkage
 from symbolink.service.examples import PANCAKE_DESIGNATOR
 
