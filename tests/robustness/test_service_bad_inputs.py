@@ -1,0 +1,577 @@
+"""The catalogue of bad HTTP input: each gets a clear 4xx problem naming what, where and what
+would be valid — or, for instructions that cannot be completed, a 200 with the reason.
+
+Malformed bodies (empty, wrong content type, invalid UTF-8, NaN/Infinity, huge numbers, 10 MB,
+10,000-deep JSON and designators), unknown actions and objects, missing objects, conflicting
+constraints, non-normalised quaternions in inline scenes, robot paths outside the robots folder,
+and a wrong JSON type in every field of every request.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from service_fixtures import assert_problem, client_for, small_settings
+from symbolink.controller.robot_model import bundled_urdf_path
+from symbolink.controller.scene import bundled_scene_path
+
+JSON = {"content-type": "application/json"}
+
+
+def _bundled_scene() -> dict[str, Any]:
+    return json.loads(bundled_scene_path().read_text())
+
+
+@pytest.fixture(scope="module")
+def client() -> Iterator[Any]:
+    with client_for(small_settings()) as test_client:
+        yield test_client
+
+
+def _chain(tool: str = "spatula", obj: str = "pancake", **extra: Any) -> dict[str, Any]:
+    return {
+        "linkage": "cylindrical",
+        "tool": tool,
+        "object": obj,
+        "positions": [[None, None]] * 6,
+        "weights": [0, 0, 1, 0, 0, 0],
+        **extra,
+    }
+
+
+# -- malformed bodies ----------------------------------------------------------------------------
+@pytest.mark.parametrize("path", ["/v1/translate", "/v1/check", "/v1/execute"])
+@pytest.mark.parametrize("headers", [JSON, {}], ids=["json", "no-content-type"])
+def test_an_empty_body_says_the_body_is_required(client, path, headers):
+    problem = assert_problem(
+        client.post(path, content=b"", headers=headers), 422, "invalid-request"
+    )
+    assert problem["errors"][0]["location"] == "body"
+    assert "required" in problem["detail"].lower()
+
+
+@pytest.mark.parametrize(
+    "content_type",
+    [
+        "text/plain",
+        "application/x-www-form-urlencoded",
+        "multipart/form-data; boundary=x",
+        "application/xml",
+        "application/json; charset=utf-16",
+        "application/jsonx",
+    ],
+)
+def test_a_wrong_content_type_is_415_naming_the_accepted_one(client, content_type):
+    response = client.post(
+        "/v1/translate",
+        content=b'{"triples": [["lift", "spatula"]]}',
+        headers={"content-type": content_type},
+    )
+    problem = assert_problem(response, 415, "unsupported-media-type")
+    assert problem["accepted"] == ["application/json"]
+    assert content_type.split(";")[0] in problem["detail"]
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        b'{"text": "caf\xe9"}',  # latin-1
+        b'{"text": "\xed\xa0\x80"}',  # an encoded surrogate
+        b'{"text": "\xc0\xaf"}',  # an overlong '/'
+        b'\xff\xfe{"text": "x"}',  # a UTF-16 byte-order mark
+    ],
+    ids=["latin-1", "surrogate", "overlong", "utf-16-bom"],
+)
+def test_invalid_utf8_is_400_with_the_byte_offset(client, body):
+    problem = assert_problem(
+        client.post("/v1/translate", content=body, headers=JSON), 400, "malformed-body"
+    )
+    assert "UTF-8" in problem["detail"]
+    assert body[problem["position"]] >= 0x80  # the offset points at the first bad byte
+
+
+@pytest.mark.parametrize("constant", ["NaN", "Infinity", "-Infinity"])
+@pytest.mark.parametrize("path", ["/v1/check", "/v1/execute"])
+def test_nan_and_infinity_are_400_with_line_and_column(client, constant, path):
+    if path == "/v1/check":
+        text = json.dumps({"steps": [{"name": "s", "chains": [_chain()]}]})
+        text = text.replace("[null, null]", f"[null, {constant}]", 1)
+    else:
+        text = json.dumps({"triples": [["lift", "spatula"]], "options": {"dt": 0.01}})
+        text = text.replace("0.01", constant)
+    problem = assert_problem(
+        client.post(path, content=("\n" + text).encode(), headers=JSON), 400, "malformed-body"
+    )
+    assert problem["line"] == 2
+    assert problem["column"] == text.index(constant) + 1
+    assert "null for an unbounded" in problem["detail"]  # what would be valid
+
+
+@pytest.mark.parametrize("number", ["1e400", "-1e400", "1" + "0" * 1000])
+def test_a_number_beyond_a_float_is_422_at_its_field(client, number):
+    body = json.dumps({"steps": [{"name": "s", "chains": [_chain()]}]})
+    body = body.replace("[null, null]", f"[null, {number}]", 1)
+    problem = assert_problem(
+        client.post("/v1/check", content=body.encode(), headers=JSON), 422, "invalid-request"
+    )
+    assert problem["errors"][0]["location"] == "body.steps[0].chains[0].positions[0][1]"
+
+
+def test_a_10_to_the_1000_integer_option_is_refused_at_its_field(client):
+    body = '{"triples": [["lift", "spatula"]], "options": {"dt": 1' + "0" * 1000 + "}}"
+    problem = assert_problem(
+        client.post("/v1/execute", content=body.encode(), headers=JSON), 422, "invalid-request"
+    )
+    assert problem["errors"][0]["location"] == "body.options.dt"
+
+
+def test_a_10_to_the_1000_sample_count_exceeds_the_limit(client):
+    body = '{"steps": [{"name": "s", "chains": [' + json.dumps(_chain()) + "]}], "
+    body += '"rank_test": true, "samples": 1' + "0" * 1000 + "}"
+    problem = assert_problem(
+        client.post("/v1/check", content=body.encode(), headers=JSON), 422, "limit-exceeded"
+    )
+    assert problem["limit"] == 8
+
+
+@pytest.mark.parametrize("digits", [5000, 50_000])
+def test_an_integer_too_long_to_convert_is_a_4xx_not_a_500(client, digits):
+    """Python refuses int literals over 4300 digits with a ValueError inside json.loads."""
+    body = '{"triples": [["lift", "spatula"]], "options": {"seed": 1' + "0" * digits + "}}"
+    response = client.post("/v1/execute", content=body.encode(), headers=JSON)
+    assert response.status_code in (400, 422), response.text
+    problem = assert_problem(response, response.status_code)
+    assert "digit" in problem["detail"] or "number" in problem["detail"]
+
+
+def test_a_10_mb_body_is_413_before_it_is_parsed(client, monkeypatch):
+    from symbolink.service import body_guard
+
+    parsed: list[int] = []
+    real = body_guard.check_json_body
+    monkeypatch.setattr(body_guard, "check_json_body", lambda b: parsed.append(len(b)) or real(b))
+    ten_mb = b'{"text": "' + b"x" * (10 * 2**20) + b'"}'
+    problem = assert_problem(
+        client.post("/v1/translate", content=ten_mb, headers=JSON), 413, "body-too-large"
+    )
+    assert problem["limit"] == 262_144
+    assert str(len(ten_mb)) in problem["detail"]  # the announced length
+    chunked = client.post(
+        "/v1/translate", content=iter([ten_mb[i : i + 65536] for i in range(0, 2**20, 65536)])
+    )
+    assert_problem(chunked, 413, "body-too-large")
+    assert parsed == []  # neither body reached the JSON parser
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        b"[" * 10_000 + b"]" * 10_000,
+        b'{"a":' * 10_000 + b"1" + b"}" * 10_000,
+        b'{"triples": [["lift", "spatula"]], "scene": ' + b"[" * 10_000 + b"]" * 10_000 + b"}",
+    ],
+    ids=["arrays", "objects", "inside-a-field"],
+)
+@pytest.mark.parametrize("path", ["/v1/translate", "/v1/execute"])
+def test_10000_deep_json_is_400(client, body, path):
+    problem = assert_problem(client.post(path, content=body, headers=JSON), 400, "malformed-body")
+    assert "nests too deeply" in problem["detail"]
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "(a location " * 10_000 + ")" * 10_000,
+        "(perform (an action (type push) (object spatula) (destination ?l = "
+        + "(a location (under " * 5_000
+        + "pancake"
+        + "))" * 5_000
+        + ")))",
+        "(" * 10_000 + ")" * 10_000,
+    ],
+    ids=["locations", "inside-a-plan", "parentheses"],
+)
+@pytest.mark.parametrize("path", ["/v1/translate", "/v1/execute"])
+def test_10000_deep_designators_are_a_syntax_error_at_the_limit(client, text, path):
+    problem = assert_problem(client.post(path, json={"text": text}), 422, "syntax-error")
+    assert "nested deeper than 64" in problem["detail"]
+    assert problem["line"] == 1
+    assert problem["column"] <= 64 * len("(a location (under ")  # at the limit, not the end
+
+
+# -- instructions that cannot be completed ---------------------------------------------------
+def test_an_unknown_action_is_ignored_with_the_known_ones(client):
+    response = client.post("/v1/translate", json={"triples": [["dance", "spatula"]]})
+    assert response.status_code == 200
+    (ignored,) = response.json()["ignored"]
+    assert "unknown action 'dance'" in ignored["reason"]
+    assert "'lift'" in ignored["reason"]  # the known actions are listed
+    assert ignored["step"] == "main"
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        {"triples": [["lift", "moon"]]},
+        {"triples": [["move under", "spatula", "moon"]]},
+        {
+            "text": "(perform (an action (type push) (object spatula) "
+            "(destination ?l = (a location (under moon)))))"
+        },
+    ],
+    ids=["tool", "object", "designator"],
+)
+def test_an_unknown_object_is_ignored_with_a_suggestion(client, body):
+    response = client.post("/v1/translate", json=body)
+    assert response.status_code == 200
+    (ignored,) = response.json()["ignored"]
+    assert "unknown object 'moon'" in ignored["reason"]
+    assert "did you mean 'spoon'" in ignored["reason"]
+    assert "'pancake'" in ignored["reason"]
+
+
+@pytest.mark.parametrize(
+    ("body", "words"),
+    [
+        ({"triples": [["move under", "spatula"]]}, "name the second object"),
+        ({"triples": [["move under", None, "pancake"]]}, "names no tool"),
+        ({"text": "(perform (an action (type lift)))"}, "names no tool"),
+        (
+            {
+                "text": "(perform (an action (type push) (object spatula) (destination ?l = "
+                "(a location (under)))))"
+            },
+            "no relation such as (under pancake)",
+        ),
+    ],
+    ids=["no-object", "no-tool", "designator-no-tool", "location-without-object"],
+)
+def test_missing_objects_are_ignored_with_what_to_add(client, body, words):
+    response = client.post("/v1/translate", json=body)
+    assert response.status_code == 200
+    answer = response.json()
+    (ignored,) = answer["ignored"]
+    assert words in ignored["reason"]
+    assert all(not step["chains"] for step in answer["steps"])
+
+
+CONFLICT = {"triples": [["move under", "spatula", "pancake"], ["move above", "spatula", "pancake"]]}
+
+
+def test_conflicting_constraints_are_incompatible_naming_the_axis(client):
+    (step,) = client.post("/v1/translate", json=CONFLICT).json()["steps"]
+    assert step["compatible"] is False
+    (conflict,) = step["conflicts"]
+    assert conflict["axis"] == "height"
+    lo_hi = sorted(conflict["ranges"], key=lambda r: r[0] is None)
+    assert lo_hi[0][0] > lo_hi[1][1]  # the two height ranges do not meet
+    assert "'under'" in conflict["message"] and "'over'" in conflict["message"]
+
+    checked = client.post("/v1/check", json={"steps": [step], "samples": 4}).json()
+    assert checked["compatible"] is False
+    assert checked["steps"][0]["conflicts"][0]["axis"] == "height"
+
+    report = client.post("/v1/execute", json={**CONFLICT, "options": {"step_timeout": 0.2}})
+    (executed,) = report.json()["report"]["steps"]
+    assert (executed["reached"], executed["reason"], executed["cycles"]) == (
+        False,
+        "incompatible",
+        0,
+    )
+
+
+def test_a_plain_check_is_not_refused_for_its_default_sample_count(client):
+    """Without a rank test no configuration is sampled: the `samples` default (32) is not
+    work asked for, so a server with SYMBOLINK_MAX_RANK_SAMPLES below it must still check."""
+    response = client.post("/v1/check", json={"steps": [{"name": "s", "chains": [_chain()]}]})
+    assert response.status_code == 200, response.text
+
+
+# -- inline scenes and robots ----------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("where", "edit", "what", "norm"),
+    [
+        (
+            "pancake",
+            lambda s: s["objects"]["pancake"].update(quaternion=[0, 0, 0, 2]),
+            "pancake",
+            2,
+        ),
+        (
+            "robot base",
+            lambda s: s["robot"].update(
+                base={"position": [0, 0, 1], "quaternion": [0.6, 0, 0, 0.6]}
+            ),
+            "robot base",
+            0.848528,
+        ),
+        ("oven", lambda s: s["objects"]["oven"].update(quaternion=[0, 0, 0, 0]), "oven", 0),
+    ],
+    ids=["object", "robot-base", "zero"],
+)
+@pytest.mark.parametrize("path", ["/v1/execute", "/v1/check"])
+def test_a_non_normalised_quaternion_is_422_naming_the_object_and_the_norm(
+    client, where, edit, what, norm, path
+):
+    scene = _bundled_scene()
+    edit(scene)
+    if path == "/v1/execute":
+        body: dict[str, Any] = {"triples": [["lift", "spatula"]], "scene": scene}
+    else:
+        body = {"steps": [{"name": "s", "chains": [_chain()]}], "scene": scene, "samples": 2}
+    problem = assert_problem(client.post(path, json=body), 422, "invalid-scene")
+    assert what in problem["detail"]
+    assert problem["norm"] == pytest.approx(norm, abs=1e-5)
+    assert "unit quaternion" in problem["detail"]  # what would be valid
+
+
+@pytest.fixture(scope="module")
+def robots(tmp_path_factory) -> Path:
+    """A robots folder with one URDF, a symlink to a URDF outside it and a symlinked folder."""
+    root = tmp_path_factory.mktemp("robots-dirs")
+    inside = root / "robots"
+    outside = root / "outside"
+    inside.mkdir()
+    outside.mkdir()
+    shutil.copyfile(bundled_urdf_path(), inside / "arm.urdf")
+    shutil.copyfile(bundled_urdf_path(), outside / "secret.urdf")
+    (inside / "escape.urdf").symlink_to(outside / "secret.urdf")
+    (inside / "elsewhere").symlink_to(outside, target_is_directory=True)
+    return root
+
+
+ESCAPES = [
+    "../../etc/passwd",
+    "/etc/passwd",
+    "../outside/secret.urdf",
+    "escape.urdf",
+    "elsewhere/secret.urdf",
+    "arm.urdf/../../outside/secret.urdf",
+    "ARM.URDF/../arm.urdf",
+    "nothing-here.urdf",
+    "ABSOLUTE",
+]
+
+
+def _robot_body(path: str, robot: str) -> dict[str, Any]:
+    if path == "/v1/execute":
+        return {"triples": [["lift", "spatula"]], "robot": robot}
+    return {"steps": [{"name": "s", "chains": [_chain()]}], "robot": robot, "samples": 2}
+
+
+@pytest.fixture(scope="module")
+def robots_client(robots) -> Iterator[Any]:
+    with client_for(small_settings(robots_dir=robots / "robots")) as test_client:
+        yield test_client
+
+
+@pytest.mark.parametrize("robot", ESCAPES)
+@pytest.mark.parametrize("path", ["/v1/execute", "/v1/check"])
+def test_a_robot_outside_the_robots_folder_is_refused(robots, robots_client, robot, path):
+    if robot == "ABSOLUTE":  # the absolute path of a file that *is* inside: still refused
+        robot = str(robots / "robots" / "arm.urdf")
+    response = robots_client.post(path, json=_robot_body(path, robot))
+    problem = assert_problem(response, 422, "robot-not-allowed")
+    assert problem["robot"] == robot
+    assert "arm.urdf" in problem["known"]  # what would be valid
+    ok = robots_client.post(path, json=_robot_body(path, "arm.urdf"))
+    assert ok.status_code == 200, ok.text
+
+
+@pytest.mark.parametrize("path", ["/v1/execute", "/v1/check"])
+def test_a_robot_name_with_a_nul_byte_is_refused_not_a_500(robots_client, path):
+    response = robots_client.post(path, json=_robot_body(path, "arm.urdf\x00.txt"))
+    problem = assert_problem(response, 422)
+    assert problem["type"] in ("/problems/robot-not-allowed", "/problems/invalid-request")
+
+
+def test_the_known_robots_are_only_the_ones_that_would_be_accepted(robots_client):
+    """`known` must not advertise `escape.urdf`, a symlink out of the folder that is refused."""
+    problem = robots_client.post("/v1/execute", json=_robot_body("/v1/execute", "x.urdf")).json()
+    refused = [
+        name
+        for name in problem["known"]
+        if robots_client.post("/v1/execute", json=_robot_body("/v1/execute", name)).status_code
+        != 200
+    ]
+    assert refused == [], f"listed as known but refused: {refused}"
+    assert problem["known"] == ["arm.urdf"]
+
+
+# -- a wrong JSON type in every field --------------------------------------------------------
+WRONG: dict[str, list[Any]] = {
+    "str": [5, 1.5, True, [], {}],
+    "float": ["1", True, [], {}],
+    "int": ["1", True, 1.5, [], {}],
+    "bool": ["true", 1, 0, [], {}],
+    "list": ["x", 5, {}, True],
+    "object": ["x", 5, [], True],
+}
+
+AXES = ["angle", "distance", "height", "roll", "pitch", "yaw"]
+
+
+def _bases() -> dict[str, tuple[str, dict[str, Any]]]:
+    source = {
+        "action": "lift",
+        "tool": "spatula",
+        "object": "pancake",
+        "mode": "move",
+        "rules": [
+            {"axis": "height", "relation": ">", "offset": 0.2, "tolerance": 0.0, "kind": "position"}
+        ],
+        "name": "x",
+        "line": 1,
+    }
+    chain = _chain(axes=AXES, forces=[[None, None]] * 6, priority=0, sources=[source])
+    return {
+        "translate": (
+            "/v1/translate",
+            {
+                "triples": [["lift", "spatula"], ["keep horizontal", "spatula"]],
+                "steps": [{"name": "s", "constraints": [0, {"constraint": 1, "priority": 1}]}],
+                "context": {"tool_in_hand": "spatula"},
+            },
+        ),
+        "text": ("/v1/translate", {"text": "(perform (an action (type lift) (object spatula)))"}),
+        "execute": (
+            "/v1/execute",
+            {
+                "triples": [["lift", "spatula"]],
+                "robot": "lwr4_spatula.urdf",
+                "scene": _bundled_scene(),
+                "options": {
+                    "dt": 0.01,
+                    "step_timeout": 0.1,
+                    "record_every": 0.05,
+                    "rank_samples": 2,
+                    "seed": 1,
+                },
+            },
+        ),
+        "check": (
+            "/v1/check",
+            {
+                "steps": [{"name": "s", "chains": [chain], "compatible": True, "conflicts": []}],
+                "ignored": [],
+                "rank_test": False,
+                "samples": 4,
+                "seed": 0,
+            },
+        ),
+    }
+
+
+C = ("steps", 0, "chains", 0)
+FIELDS: list[tuple[str, tuple[Any, ...], str]] = [
+    ("translate", ("triples",), "list"),
+    ("translate", ("triples", 0), "list"),
+    ("translate", ("triples", 0, 0), "str"),
+    ("translate", ("triples", 0, 1), "str"),
+    ("translate", ("steps",), "list"),
+    ("translate", ("steps", 0), "object"),
+    ("translate", ("steps", 0, "name"), "str"),
+    ("translate", ("steps", 0, "constraints"), "list"),
+    ("translate", ("steps", 0, "constraints", 0), "int"),
+    ("translate", ("steps", 0, "constraints", 1, "constraint"), "int"),
+    ("translate", ("steps", 0, "constraints", 1, "priority"), "int"),
+    ("translate", ("context",), "object"),
+    ("translate", ("context", "tool_in_hand"), "str"),
+    ("text", ("text",), "str"),
+    ("execute", ("robot",), "str"),
+    ("execute", ("scene",), "object"),
+    ("execute", ("options",), "object"),
+    ("execute", ("options", "dt"), "float"),
+    ("execute", ("options", "step_timeout"), "float"),
+    ("execute", ("options", "record_every"), "float"),
+    ("execute", ("options", "rank_samples"), "int"),
+    ("execute", ("options", "seed"), "int"),
+    ("execute", ("scene", "objects", "pancake", "position"), "list"),
+    ("execute", ("scene", "objects", "pancake", "position", 0), "float"),
+    ("execute", ("scene", "robot", "q_start", 0), "float"),
+    ("execute", ("scene", "objects", "world", "gravity_aligned"), "bool"),
+    ("check", ("steps",), "list"),
+    ("check", ("steps", 0, "name"), "str"),
+    ("check", ("steps", 0, "chains"), "list"),
+    ("check", (*C,), "object"),
+    ("check", ("steps", 0, "compatible"), "bool"),
+    ("check", ("steps", 0, "conflicts"), "list"),
+    ("check", (*C, "linkage"), "str"),
+    ("check", (*C, "tool"), "str"),
+    ("check", (*C, "object"), "str"),
+    ("check", (*C, "axes"), "list"),
+    ("check", (*C, "axes", 0), "str"),
+    ("check", (*C, "positions"), "list"),
+    ("check", (*C, "positions", 0), "list"),
+    ("check", (*C, "positions", 0, 0), "float"),
+    ("check", (*C, "forces", 2, 1), "float"),
+    ("check", (*C, "weights"), "list"),
+    ("check", (*C, "weights", 0), "int"),
+    ("check", (*C, "priority"), "int"),
+    ("check", (*C, "sources"), "list"),
+    ("check", (*C, "sources", 0, "mode"), "str"),
+    ("check", (*C, "sources", 0, "line"), "int"),
+    ("check", (*C, "sources", 0, "rules", 0, "offset"), "float"),
+    ("check", (*C, "sources", 0, "rules", 0, "tolerance"), "float"),
+    ("check", ("rank_test",), "bool"),
+    ("check", ("samples",), "int"),
+    ("check", ("seed",), "int"),
+    ("check", ("ignored",), "list"),
+]
+
+
+def _location(path: tuple[Any, ...]) -> str:
+    text = "body"
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else f".{part}"
+    return text
+
+
+def _with(body: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    body = copy.deepcopy(body)
+    target: Any = body
+    for part in path[:-1]:
+        target = target[part]
+    target[path[-1]] = value
+    return body
+
+
+CASES = [
+    pytest.param(request, path, value, id=f"{request}:{_location(path)}={json.dumps(value)}")
+    for request, path, kind in FIELDS
+    for value in WRONG[kind]
+]
+
+
+def test_the_unchanged_bodies_are_accepted(client):
+    for name, (path, body) in _bases().items():
+        response = client.post(path, json=body)
+        assert response.status_code == 200, (name, response.text)
+
+
+@pytest.mark.parametrize(("request_name", "path", "value"), CASES)
+def test_a_wrong_type_in_any_field_is_422_naming_the_field(client, request_name, path, value):
+    """JSON types are not coerced: `"1"` is not a number, `true` is not 1, `1` is not `true`
+    (the OpenAPI document says integer, number, boolean, string)."""
+    endpoint, base = _bases()[request_name]
+    response = client.post(endpoint, json=_with(base, path, value))
+    if path[0] == "scene" and len(path) > 1:  # the inline scene is validated as a scene file
+        problem = assert_problem(response, 422, "invalid-scene")
+        dotted = ".".join(str(part) for part in path[1:])
+        assert dotted in problem["detail"], problem
+        return
+    problem = assert_problem(response, 422, "invalid-request")
+    # pydantic puts the union member between the parts (`constraints[1].StepMember.constraint`)
+    assert any(_names(e["loc"], ("body", *path)) for e in problem["errors"]), problem["errors"]
+
+
+def _names(loc: list[Any], path: tuple[Any, ...]) -> bool:
+    """``path`` is a subsequence of the error's ``loc`` that starts it."""
+    rest = iter(loc)
+    return loc[:1] == ["body"] and all(any(part == got for got in rest) for part in path)
