@@ -21,13 +21,13 @@ import asyncio
 import json
 import os
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from symbolink.service.local_server import free_port, start_server, stop_server, wait_ready
 
 ROOT = Path(__file__).resolve().parents[1]
 CONNECTIONS = 32
@@ -51,45 +51,6 @@ done = function(summary, latency, requests)
     summary.requests, summary.duration, latency:percentile(50), latency:percentile(99), errors))
 end
 """
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_server(port: int, workers: int, cache_dir: str, extra_env: dict[str, str]):
-    env = {**os.environ, "SYMBOLINK_CACHE_DIR": cache_dir, **extra_env}
-    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
-    command += ["--workers", str(workers), "--log-level", "warning"]
-    return subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
-
-
-def wait_ready(url: str, process: subprocess.Popen, timeout: float = 120.0) -> None:
-    import httpx
-
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise RuntimeError(f"the server exited with {process.returncode}")
-        try:
-            if httpx.get(f"{url}/readyz", timeout=2.0).status_code == 200:
-                return
-        except httpx.TransportError:
-            pass
-        time.sleep(0.2)
-    raise RuntimeError("the server did not become ready")
-
-
-def stop_server(process: subprocess.Popen) -> None:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=5)
 
 
 # -- load generators ----------------------------------------------------------------------------
@@ -170,17 +131,19 @@ def measure(url: str, method: str, body: str | None, duration: int) -> dict[str,
 # -- the run ------------------------------------------------------------------------------------
 def bench_server(workers: int, cache_dir: str, cache: bool = True) -> dict[str, dict]:
     port = free_port()
-    env = {} if cache else {"SYMBOLINK_TRANSLATE_CACHE_SIZE": "0"}
-    process = start_server(port, workers, cache_dir, env)
+    env = {"SYMBOLINK_CACHE_DIR": cache_dir}
+    if not cache:
+        env["SYMBOLINK_TRANSLATE_CACHE_SIZE"] = "0"
+    process = start_server(port, "--workers", str(workers), env=env, cwd=ROOT)
     base = f"http://127.0.0.1:{port}"
     try:
-        wait_ready(base, process)
+        wait_ready(base, process, timeout=120.0)
         results = {"translate": measure(f"{base}/v1/translate", "POST", TRANSLATE_BODY, DURATION)}
         if cache:
             results["trivial"] = measure(f"{base}/healthz", "GET", None, DURATION)
         return results
     finally:
-        stop_server(process)
+        stop_server(process, timeout=20.0)
 
 
 def summary(results: dict[str, dict]) -> dict[str, float]:

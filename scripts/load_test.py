@@ -28,12 +28,8 @@ import argparse
 import asyncio
 import contextlib
 import json
-import os
 import random
-import signal
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -43,6 +39,7 @@ from typing import Any
 
 import httpx
 import psutil
+from symbolink.service.local_server import free_port, start_server, stop_server, wait_ready
 
 ROOT = Path(__file__).resolve().parents[1]
 ENDPOINTS = ("translate", "check", "execute")
@@ -70,42 +67,6 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         parser.error(f"--mix needs three non-negative weights a/b/c, got {args.mix!r}")
     args.weights = weights
     return args
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_server(port: int, no_cache: bool, log: Path) -> subprocess.Popen:
-    env = {
-        **os.environ,
-        "SYMBOLINK_TRANSLATE_CACHE_SIZE": "0" if no_cache else "1024",
-        "SYMBOLINK_MAX_RANK_SAMPLES": "8",
-    }
-    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
-    with log.open("wb") as output:
-        return subprocess.Popen(
-            [*command, "--log-level", "warning"],
-            cwd=ROOT,
-            env=env,
-            stdout=output,
-            stderr=subprocess.STDOUT,
-        )
-
-
-def wait_ready(base: str, process: subprocess.Popen, deadline: float) -> None:
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise SystemExit(f"the server exited with {process.returncode}")
-        try:
-            if httpx.get(f"{base}/readyz", timeout=2).status_code == 200:
-                return
-        except httpx.TransportError:
-            pass
-        time.sleep(0.1)
-    raise SystemExit("the server did not become ready in time")
 
 
 def build_pool(base: str, size: int, rng: random.Random) -> dict[str, list[bytes]]:
@@ -272,17 +233,6 @@ async def run_load(
     return time.perf_counter() - started
 
 
-def stop(process: subprocess.Popen) -> int:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=5)
-    return process.returncode
-
-
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     deadline = time.monotonic() + args.max_seconds
@@ -290,10 +240,15 @@ def main(argv: list[str] | None = None) -> int:
     port = args.port or free_port()
     base = f"http://127.0.0.1:{port}"
     log = Path(tempfile.mkdtemp(prefix="symbolink-load-")) / "server.log"
-    process = start_server(port, args.no_cache, log)
+    env = {
+        "SYMBOLINK_TRANSLATE_CACHE_SIZE": "0" if args.no_cache else "1024",
+        "SYMBOLINK_MAX_RANK_SAMPLES": "8",
+    }
+    with log.open("wb") as output:
+        process = start_server(port, env=env, output=output, cwd=ROOT)
     result: dict[str, Any] = {"script": "load_test", "base": base, "server_log": str(log)}
     try:
-        wait_ready(base, process, deadline)
+        wait_ready(base, process, timeout=max(1.0, deadline - time.monotonic()))
         server = psutil.Process(process.pid)
         pool = build_pool(base, args.pool, rng)
         warm_pool = {
@@ -368,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
             sent == args.requests and result["errors"] == 0 and growth <= args.rss_tolerance
         )
     finally:
-        result["server_exit"] = stop(process)
+        result["server_exit"] = stop_server(process)
     _print_summary(result)
     print(json.dumps(result, separators=(",", ":")))
     return 0 if result.get("ok") else 1

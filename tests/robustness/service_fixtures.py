@@ -11,9 +11,7 @@ import contextlib
 import os
 import shutil
 import signal
-import socket
 import subprocess
-import sys
 import time
 import warnings
 from collections.abc import Callable, Iterator
@@ -26,6 +24,8 @@ import httpx
 import rdflib
 from symbolink.kb import KnowledgeBase, bundled_ontology_path, load_knowledge
 from symbolink.service.app import create_app
+from symbolink.service.local_server import free_port, stop_server
+from symbolink.service.local_server import start_server as start_local_server
 from symbolink.service.settings import Settings
 
 with warnings.catch_warnings():  # starlette's note about httpx2; the client works the same
@@ -164,12 +164,6 @@ def save_like_an_editor(path: Path, data: bytes) -> None:
 
 
 # -- real servers --------------------------------------------------------------------------------
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 @dataclass
 class Server:
     """``symbolink serve`` in a subprocess on a free loopback port; output goes to ``log``."""
@@ -226,14 +220,7 @@ class Server:
 
     def stop(self, timeout: float = 15.0) -> int:
         """SIGINT, then SIGKILL after ``timeout`` [s]; the exit code."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait(timeout=5)
-        return self.process.returncode
+        return stop_server(self.process, timeout)
 
     def kill(self) -> None:
         """SIGKILL now (no clean-up in the server) and reap it."""
@@ -253,15 +240,8 @@ def start_server(
     port = port if port is not None else free_port()
     environment = {**os.environ, "SYMBOLINK_RELOAD_TOKEN": TOKEN, **(env or {})}
     log = log_dir / f"{name}-{port}.log"
-    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
     with log.open("wb") as output:
-        process = subprocess.Popen(
-            [*command, "--log-level", "warning", *args],
-            cwd=ROOT,
-            env=environment,
-            stdout=output,
-            stderr=subprocess.STDOUT,
-        )
+        process = start_local_server(port, *args, env=environment, output=output, cwd=ROOT)
     return Server(process, f"http://127.0.0.1:{port}", log, environment, tuple(args))
 
 

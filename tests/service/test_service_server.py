@@ -3,11 +3,7 @@
 from __future__ import annotations
 
 import os
-import signal
 import socket
-import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -15,74 +11,32 @@ import httpx
 import pytest
 from symbolink.cli.main import EXIT_BAD_INPUT, build_parser, main
 from symbolink.service.examples import PANCAKE_DESIGNATOR
+from symbolink.service.local_server import free_port, start_server, stop_server, wait_ready
 
 ROOT = Path(__file__).resolve().parents[2]
 TOKEN = "server-test-token"
 
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_server(port: int, cache_dir: Path, *extra: str, env: dict | None = None):
-    environment = {
-        **os.environ,
+def server_env(cache_dir: Path) -> dict[str, str]:
+    """The warm cache of the session's KB, a reload token and a small body limit."""
+    return {
         "SYMBOLINK_CACHE_DIR": str(cache_dir),
         "SYMBOLINK_RELOAD_TOKEN": TOKEN,
         "SYMBOLINK_MAX_BODY_BYTES": "8192",
-        **(env or {}),
     }
-    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
-    return subprocess.Popen(
-        [*command, "--log-level", "warning", *extra],
-        cwd=ROOT,
-        env=environment,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-    )
-
-
-def wait_ready(base: str, process: subprocess.Popen, timeout: float = 90.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            output = process.stdout.read().decode(errors="replace") if process.stdout else ""
-            raise AssertionError(f"the server exited with {process.returncode}:\n{output}")
-        try:
-            if httpx.get(f"{base}/readyz", timeout=2.0).status_code == 200:
-                return
-        except httpx.TransportError:
-            pass
-        time.sleep(0.1)
-    raise AssertionError(f"the server at {base} did not become ready in {timeout} s")
-
-
-def stop(process: subprocess.Popen) -> int:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=5)
-    if process.stdout:
-        process.stdout.close()
-    return process.returncode
 
 
 @pytest.fixture(scope="module")
 def server(cache_dir: Path, kb) -> Iterator[str]:
     """A server on the cache the session's ``kb`` fixture filled (so it loads warm)."""
     port = free_port()
-    process = start_server(port, cache_dir)
+    process = start_server(port, env=server_env(cache_dir), cwd=ROOT)
     base = f"http://127.0.0.1:{port}"
     try:
         wait_ready(base, process)
         yield base
     finally:
-        code = stop(process)
+        code = stop_server(process)
         assert code == 0, f"the server exited with {code}"
 
 
@@ -138,7 +92,7 @@ def test_a_real_server_reloads_with_the_token(server, kb):
 
 def test_two_worker_processes_serve(cache_dir, kb):
     port = free_port()
-    process = start_server(port, cache_dir, "--workers", "2")
+    process = start_server(port, "--workers", "2", env=server_env(cache_dir), cwd=ROOT)
     base = f"http://127.0.0.1:{port}"
     try:
         wait_ready(base, process)
@@ -147,7 +101,7 @@ def test_two_worker_processes_serve(cache_dir, kb):
                 response = http.post("/v1/translate", json={"triples": [["lift", "spatula"]]})
                 assert response.status_code == 200
     finally:
-        assert stop(process) == 0
+        assert stop_server(process) == 0
 
 
 def test_serve_parses_its_options():
