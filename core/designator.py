@@ -63,7 +63,11 @@ class Binding:
 
 @dataclass(frozen=True, slots=True)
 class Property:
-    """``(key value ...)`` inside a designator, e.g. ``(type push)`` or ``(under pancake)``."""
+    """``(key value ...)`` inside a designator, e.g. ``(type push)`` or ``(under pancake)``.
+
+    ``key`` is written as in the text: ``type``, CRAM's keyword ``:type``, or a variable key
+    such as ``?target`` (its question mark kept), whose key is only known at run time.
+    """
 
     key: str
     values: tuple[Node, ...]
@@ -77,9 +81,10 @@ class Property:
 
 @dataclass(frozen=True, slots=True)
 class Designator:
-    """``(an action ...)``, ``(an object ...)``, ``(an object-part ...)``, ``(a location ...)``.
+    """``(an action ...)``, ``(a motion ...)``, ``(an object ...)``, ``(a location ...)``, ...
 
-    ``quantifier`` is ``a``/``an``/``the``; ``kind`` is ``action``, ``object``, ...
+    ``quantifier`` is ``a``/``an``/``the`` and ``kind`` is ``action``, ``object``, ... in lower
+    case, without the package qualifier CRAM may write (``(desig:an action ...)``).
     """
 
     quantifier: str
@@ -98,6 +103,15 @@ class Form:
 
     head: str
     args: tuple[Node, ...]
+    span: Span = field(default=NO_SPAN, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class DataList:
+    """A list that does not start with a symbol: ``(?x ?y 0)``, ``((0.5 -0.5 1.5) (0 0 0 1))``,
+    ``()``, ``("a" "b")`` — a value, never an instruction."""
+
+    items: tuple[Node, ...]
     span: Span = field(default=NO_SPAN, compare=False)
 
 
@@ -123,7 +137,17 @@ class Triple:
 
 
 Node = (
-    Symbol | Number | String | Variable | Binding | Property | Designator | Form | Perform | Triple
+    Symbol
+    | Number
+    | String
+    | Variable
+    | Binding
+    | Property
+    | Designator
+    | Form
+    | DataList
+    | Perform
+    | Triple
 )
 
 #: What one instruction of a plan may be.

@@ -7,6 +7,7 @@ reads the arithmetic offsets of relation→axis rules. Parsers are built on firs
 
 from __future__ import annotations
 
+from .designator import bare_name
 from .errors import ExpressionError, GrammarError
 from .expression import Expression, parse_expression
 from .printer import format_instruction, format_plan
@@ -18,6 +19,7 @@ __all__ = [
     "Expression",
     "ExpressionError",
     "GrammarError",
+    "bare_name",
     "format_instruction",
     "format_plan",
     "parse_expression",

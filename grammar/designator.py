@@ -4,9 +4,15 @@ The transformer runs while the parser reduces (``transformer=`` passed to Lark),
 read in one pass with no intermediate tree. It decides what each list is:
 
 * ``(a|an|the KIND (key value ...) ...)`` → :class:`Designator` whose child lists are
-  :class:`Property` nodes;
-* ``(perform (an action ...))`` → :class:`Perform`;
-* any other list → :class:`Form` (``(and ...)``, ``(pose spatula ?loc)``).
+  :class:`Property` nodes (a list headed by a variable, ``(?target ...)``, is a property
+  with a variable key);
+* ``(perform (an action ...))`` or ``(perform (a motion ...))`` → :class:`Perform`;
+* any other list headed by a symbol → :class:`Form` (``(and ...)``, ``(pose spatula ?loc)``);
+  a list headed by anything else → :class:`DataList` (``(?x ?y 0)``, ``()``).
+
+The words that make a designator or a perform form are read as Common Lisp reads symbols:
+case-insensitively and with any package qualifier dropped, so CRAM's ``(desig:an action ...)``
+and ``(exe:perform ...)`` are designators and perform forms (see :func:`bare_name`).
 
 Problems found here are raised as :class:`Located`; the reader adds the source and line text.
 """
@@ -22,6 +28,7 @@ from importlib import resources
 from lark import Lark, Token, Transformer
 from symbolink.core.designator import (
     Binding,
+    DataList,
     Designator,
     Form,
     Node,
@@ -40,10 +47,22 @@ from .errors import Located
 
 #: Words that open a designator: ``(an action ...)``, ``(the object ...)``.
 QUANTIFIERS = frozenset({"a", "an", "the"})
+#: Designator kinds ``(perform ...)`` takes.
+PERFORMABLE = ("action", "motion")
+
+
+def bare_name(name: str) -> str:
+    """A symbol as Common Lisp compares it, without package or keyword marker, lower case:
+    ``desig:an`` → ``an``, ``cram-designators::the`` → ``the``, ``:type`` → ``type``,
+    ``TYPE`` → ``type``. Variables (``?x``) keep their question mark."""
+    return name.rpartition(":")[2].lower()
+
 
 #: Escapes a quoted string may contain, and what they stand for.
 ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'"}
 _ESCAPE = re.compile(r"\\(.)", re.S)
+#: Common Lisp's exponent markers (``1.0d0`` double, ``0.5f0`` single ...) read as ``e``.
+_LISP_EXPONENTS = str.maketrans("EdDfFsSlL", "eeeeeeeee")
 
 #: Human names of the pattern terminals, for "expected one of: ..." messages.
 TERMINAL_NAMES = {
@@ -74,6 +93,8 @@ def describe(node: object) -> str:
         return "(perform ...)"
     if isinstance(node, Form):
         return f"list ({node.head} ...)"
+    if isinstance(node, DataList):
+        return "the empty list ()" if not node.items else f"list ({describe(node.items[0])} ...)"
     if isinstance(node, Triple):
         return f"triple ({node.action!r}, ...)"
     if isinstance(node, Binding):
@@ -118,8 +139,8 @@ def _number(token: Token) -> Number:
     An integer literal is checked by its digit count before ``int()`` runs, so a
     100,000-digit literal neither hits Python's int-string limit nor converts slowly.
     """
-    text = str(token)
-    if any(c in text for c in ".eE"):
+    text = str(token).translate(_LISP_EXPONENTS)
+    if any(c in text for c in ".e"):
         value: float = float(text)  # no length limit; overflows to inf instead of raising
         too_large = not math.isfinite(value)
     else:
@@ -159,11 +180,17 @@ class _Build(Transformer):
         first, last = children[0], children[-1]
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
         name = str(head)
-        if name in QUANTIFIERS:
-            return _designator(name, head, children[2:-1], span)
-        if name == "perform":
+        word = bare_name(name)
+        if word in QUANTIFIERS:
+            return _designator(word, head, children[2:-1], span)
+        if word == "perform":
             return _perform(head, children[2:-1], span)
         return Form(name, tuple([atom(item) for item in children[2:-1]]), span)
+
+    def data_list(self, children: list) -> DataList:
+        first, last = children[0], children[-1]
+        span = Span(first.line, first.column, last.end_line, last.end_column - 1)
+        return DataList(tuple([atom(item) for item in children[1:-1]]), span)
 
     def binding(self, children: list) -> Binding:
         token: Token = children[0]
@@ -207,6 +234,10 @@ def _designator(quantifier: str, head: Token, items: list, span: Span) -> Design
         if type(item) is Form:
             properties.append(Property(item.head, item.args, item.span))
             continue
+        if type(item) is DataList and item.items and type(item.items[0]) is Variable:
+            key = item.items[0]
+            properties.append(Property(f"?{key.name}", item.items[1:], item.span))
+            continue
         line, column = (
             (item.line, item.column)
             if isinstance(item, Token)
@@ -219,16 +250,16 @@ def _designator(quantifier: str, head: Token, items: list, span: Span) -> Design
             column,
             ("'('",),
         )
-    return Designator(quantifier, str(items[0]), tuple(properties), span)
+    return Designator(quantifier, bare_name(str(items[0])), tuple(properties), span)
 
 
 def _perform(head: Token, items: list, span: Span) -> Perform:
-    if len(items) == 1 and isinstance(items[0], Designator) and items[0].kind == "action":
+    if len(items) == 1 and isinstance(items[0], Designator) and items[0].kind in PERFORMABLE:
         return Perform(items[0], span)
     found = "nothing" if not items else ", ".join(describe(item) for item in items[:3])
     raise Located(
-        f"(perform ...) takes exactly one action designator, (perform (an action ...)); "
-        f"found {found}",
+        "(perform ...) takes exactly one action designator or motion designator, "
+        f"(perform (an action ...)); found {found}",
         head.line,
         head.column,
     )

@@ -73,16 +73,10 @@ def _at(node: Node, message: str, expected: tuple[str, ...] = ()) -> Located:
 
 
 def _instruction(node: Node) -> Instruction:
-    if isinstance(node, Perform | Triple):
+    """A designator of any kind is read as an instruction: the knowledge base translates an
+    action or motion and reports any other kind (a location, an object) as ignored."""
+    if isinstance(node, Perform | Triple | Designator):
         return node
-    if isinstance(node, Designator):
-        if node.kind == "action":
-            return node
-        raise _at(
-            node,
-            f"({node.quantifier} {node.kind} ...) is not an instruction; "
-            f"expected {INSTRUCTION_HINT}",
-        )
     raise _at(node, f"{describe(node)} is not an instruction; expected {INSTRUCTION_HINT}")
 
 

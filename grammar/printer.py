@@ -11,6 +11,7 @@ import re
 
 from symbolink.core.designator import (
     Binding,
+    DataList,
     Designator,
     Form,
     NamedInstruction,
@@ -26,7 +27,7 @@ from symbolink.core.designator import (
     Variable,
 )
 
-from .designator import QUANTIFIERS
+from .designator import PERFORMABLE, QUANTIFIERS, bare_name
 from .errors import GrammarError
 from .plan import MAIN
 
@@ -45,6 +46,8 @@ def _children(node: Node) -> tuple[Node, ...]:
         return node.values
     if isinstance(node, Form):
         return node.args
+    if isinstance(node, DataList):
+        return node.items
     if isinstance(node, Designator):
         return node.properties
     if isinstance(node, Perform):
@@ -125,22 +128,47 @@ def _node(node: Node, indent: int = 0) -> str:
         return _node(node.variable) + " = " + _node(node.value, indent + len(head))
     if isinstance(node, Triple):
         return _triple(node)
+    if isinstance(node, Property) and node.key.startswith("?"):
+        return _list(_node(Variable(node.key[1:])), node.values, indent)
     if isinstance(node, Property | Form):
         head = node.key if isinstance(node, Property) else node.head
-        if isinstance(node, Form) and (head in QUANTIFIERS or head == "perform"):
+        if bare_name(head) in (*QUANTIFIERS, "perform"):
             raise GrammarError(f"cannot print a plain list headed {head!r}", source="<printer>")
         values = node.values if isinstance(node, Property) else node.args
         return _list(_symbol(head), values, indent)
+    if isinstance(node, DataList):
+        return _data_list(node, indent)
     if isinstance(node, Designator):
         return _designator(node, indent)
     if isinstance(node, Perform):
+        if node.action.kind not in PERFORMABLE:
+            raise GrammarError(
+                f"cannot print (perform ...) of a {node.action.kind} designator", source="<printer>"
+            )
         return "(perform " + _designator(node.action, indent + 9) + ")"
     raise GrammarError(f"cannot print {type(node).__name__}", source="<printer>")
+
+
+def _data_list(node: DataList, indent: int) -> str:
+    """``(?x ?y 0)``; refused where it would read back as something else."""
+    items = node.items
+    first = items[0] if items else None
+    if isinstance(first, Symbol):
+        raise GrammarError("cannot print a data list that starts with a symbol", source="<printer>")
+    if isinstance(first, String) and len(items) == 1:
+        raise GrammarError("cannot print a data list of one string", source="<printer>")
+    return "(" + " ".join(_node(item, indent + 1) for item in items) + ")"
 
 
 def _designator(node: Designator, indent: int) -> str:
     if node.quantifier not in QUANTIFIERS:
         raise GrammarError(f"cannot print quantifier {node.quantifier!r}", source="<printer>")
+    if bare_name(node.kind) != node.kind:
+        raise GrammarError(
+            f"cannot print designator kind {node.kind!r}: kinds are lower-case words without "
+            "a package",
+            source="<printer>",
+        )
     head = f"({node.quantifier} {_symbol(node.kind)}"
     inner = indent + 2
     parts = [_node(p, inner) for p in node.properties]

@@ -53,7 +53,14 @@ from symbolink.core.designator import (
     Triple,
     Variable,
 )
-from symbolink.grammar import MAX_BYTES, GrammarError, format_plan, parse_file, parse_text
+from symbolink.grammar import (
+    MAX_BYTES,
+    GrammarError,
+    bare_name,
+    format_plan,
+    parse_file,
+    parse_text,
+)
 
 # -- alphabets ---------------------------------------------------------------------------------
 #: Letters a symbol may start with (ASCII, Latin-1, Greek, Cyrillic, CJK, underscore).
@@ -186,8 +193,16 @@ class Generator:
                 first = r.choice(SYMBOL_PUNCT) if r.random() < 0.1 else r.choice(LETTERS)
                 rest = "".join(r.choice(SYMBOL_REST) for _ in range(r.randint(0, self.atom)))
                 name = first + rest
-            if name not in avoid:
+            # case and package do not count: desig:an and AN open designators too
+            if bare_name(name) not in avoid:
                 return name
+
+    def kind_text(self) -> str:
+        """A designator kind as the reader stores it: lower case, no package qualifier."""
+        while True:
+            kind = bare_name(self.symbol_text())
+            if kind and (kind[0].isalpha() or kind[0] in SYMBOL_PUNCT or kind[0] == "_"):
+                return kind
 
     def symbol(self) -> tuple[str, Node]:
         name = self.symbol_text()
@@ -299,7 +314,7 @@ class Generator:
 
     def designator(self, depth: int, kind: str | None = None) -> tuple[str, Node]:
         quantifier = self.rng.choice(QUANTIFIERS)
-        kind = kind or self.symbol_text()
+        kind = kind or self.kind_text()
         inner, props = self.properties(depth)
         head = "(" + self.sep(False) + quantifier + self.sep() + kind
         return head + inner + self.sep(False) + ")", Designator(quantifier, kind, props)

@@ -118,7 +118,7 @@ def test_step_spans_point_at_the_step() -> None:
         "(plan p (step s (priority 1 (priority 2 ('a',)))))",
         "(plan p (step s (priority 1)))",
         "(plan p (step s (foo bar)))",
-        "(plan p (step s (an object (type x))))",
+        "(plan p (step s (?x y)))",
         "(plan p (step s 42))",
     ],
 )

@@ -22,7 +22,14 @@ from symbolink.core.designator import (
     Triple,
     Variable,
 )
-from symbolink.grammar import GrammarError, format_instruction, format_plan, parse_file, parse_text
+from symbolink.grammar import (
+    GrammarError,
+    bare_name,
+    format_instruction,
+    format_plan,
+    parse_file,
+    parse_text,
+)
 
 ROOT = Path(__file__).parents[2]
 FIXTURES = ROOT / "tests" / "fixtures" / "designators"
@@ -97,9 +104,13 @@ def test_one_name_for_two_instructions_is_refused() -> None:
 
 _first = st.sampled_from("abcxyzAZ_:*<>!/äß")
 _rest = st.text(alphabet="abcxyz019_:*<>!/+.-ä", max_size=8)
+#: Any symbol except those that read as designator or perform heads (case and package do not
+#: count: ``desig:an`` and ``AN`` open designators too).
 names = st.builds(lambda a, b: a + b, _first, _rest).filter(
-    lambda n: n not in ("a", "an", "the", "perform")
+    lambda n: bare_name(n) not in ("a", "an", "the", "perform")
 )
+#: Designator kinds as the reader stores them: lower case, no package.
+kinds = names.map(bare_name).filter(lambda k: k != "" and (k[0].isalpha() or k[0] in "_*<>!/"))
 atoms = st.one_of(
     st.builds(Symbol, names),
     st.builds(Number, st.integers(-(10**12), 10**12)),
@@ -122,7 +133,7 @@ def _designators(values):
         st.builds(lambda k, vs: Property(k, tuple(vs)), names, st.lists(values, max_size=3)),
         max_size=4,
     )
-    return st.builds(lambda q, k, ps: Designator(q, k, tuple(ps)), quantifiers, names, properties)
+    return st.builds(lambda q, k, ps: Designator(q, k, tuple(ps)), quantifiers, kinds, properties)
 
 
 def _extend(values):
