@@ -27,7 +27,7 @@ from symbolink.core.designator import (
     Variable,
 )
 
-from .designator import PERFORMABLE, QUANTIFIERS, bare_name
+from .designator import QUANTIFIERS, bare_name
 from .errors import GrammarError
 from .plan import MAIN
 
@@ -141,10 +141,6 @@ def _node(node: Node, indent: int = 0) -> str:
     if isinstance(node, Designator):
         return _designator(node, indent)
     if isinstance(node, Perform):
-        if node.action.kind not in PERFORMABLE:
-            raise GrammarError(
-                f"cannot print (perform ...) of a {node.action.kind} designator", source="<printer>"
-            )
         return "(perform " + _designator(node.action, indent + 9) + ")"
     raise GrammarError(f"cannot print {type(node).__name__}", source="<printer>")
 

@@ -8,15 +8,18 @@ reason; :func:`interpret` never raises for a bad instruction.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import functools
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from symbolink.core import Ignored, Mode, SymbolicConstraint, UnknownNameError
 from symbolink.core.designator import (
     NO_SPAN,
     Binding,
+    DataList,
     Designator,
     Form,
+    Instruction,
     NamedInstruction,
     Node,
     Perform,
@@ -27,6 +30,7 @@ from symbolink.core.designator import (
     Triple,
     Variable,
 )
+from symbolink.grammar import bare_name
 
 from .names import normalize_name, normalize_phrase
 from .snapshot import ActionInfo, KnowledgeBase, ObjectInfo
@@ -34,6 +38,8 @@ from .snapshot import ActionInfo, KnowledgeBase, ObjectInfo
 #: Properties of an action designator whose value is the place or thing the tool is related
 #: to: a location designator ``(a location (under pancake))`` or an object.
 LOCATION_KEYS = ("destination", "location", "target")
+#: Designator kinds that describe a movement; any other kind is reported as no instruction.
+ACTING_KINDS = ("action", "motion")
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,24 +68,28 @@ def interpret(
     """The symbolic constraint an instruction describes, or :class:`Ignored` saying why not.
 
     * Triple ``('move under', 'spatula', 'pancake')``: the phrase gives action and mode.
-    * ``(perform (an action ...))`` or ``(an action ...)``: the phrase is the ``(type ...)``
-      (hyphens read as spaces) followed by the relation of its ``(destination ...)`` /
-      ``(location ...)`` / ``(target ...)`` location, e.g. ``push`` + ``(under pancake)`` →
-      ``push under`` with object ``pancake``; the tool is ``(object ...)``.
+    * ``(perform (an action ...))``, ``(an action ...)`` or ``(a motion ...)``, keys and words
+      compared as Lisp compares symbols (``(:type :push)`` = ``(type push)``): the phrase is
+      the ``(type ...)`` (hyphens read as spaces) followed by the relation of its
+      ``(destination ...)`` / ``(location ...)`` / ``(target ...)`` location, e.g. ``push`` +
+      ``(under pancake)`` → ``push under`` with object ``pancake``. The tool is ``(tool ...)``
+      when named, else ``(object ...)``; with a ``(tool ...)``, the ``(object ...)`` is the
+      second object of a two-object action that has no location (a one-object action relates
+      the tool to its default object, ``world``, as in the paper's ``('flip', 'spatula')``).
+    * Any other designator (a location, an object) and a type no phrase starts with are
+      ignored, saying which.
     """
     context = context or Context()
     instruction = item.instruction
     span = item.span if item.span.line else getattr(instruction, "span", NO_SPAN)
     try:
-        if isinstance(instruction, Triple):
-            phrase, tool, obj = instruction.action, instruction.tool, instruction.object
-            located_by = "the triple"
-        else:
-            phrase, tool, obj = _read_designator(instruction, kb)
-            located_by = "the designator"
-        action, mode = _lookup(kb, phrase)
-        tool_info = _tool(kb, tool, context, action)
-        obj_info = _reference(kb, obj, action, tool_info, located_by)
+        reading = _reading_of(instruction, kb)
+        action, mode = _lookup(kb, reading.phrase, reading.kind)
+        obj = reading.related
+        if obj is None and reading.acted_on is not None and action.needs_second_object:
+            obj = reading.acted_on()
+        tool_info = _tool(kb, reading.tool, context, action)
+        obj_info = _reference(kb, obj, action, tool_info, reading.located_by)
         if tool_info.name == obj_info.name:
             raise _Skip(f"{action.name!r} relates {tool_info.name!r} to itself; name two objects")
     except _Skip as skip:
@@ -97,11 +107,11 @@ def interpret(
 
 
 # -- completion ------------------------------------------------------------------------------
-def _lookup(kb: KnowledgeBase, phrase: str) -> tuple[ActionInfo, Mode]:
+def _lookup(kb: KnowledgeBase, phrase: str, kind: str = "action") -> tuple[ActionInfo, Mode]:
     try:
         return kb.lookup_phrase(phrase)
-    except UnknownNameError as error:
-        raise _Skip(error.message) from None
+    except UnknownNameError:
+        raise _Skip(UnknownNameError(kind, phrase, kb.phrases).message) from None
 
 
 def _known_object(kb: KnowledgeBase, name: str) -> ObjectInfo:
@@ -136,41 +146,102 @@ def _reference(
 
 
 # -- designators -----------------------------------------------------------------------------
-def _read_designator(
-    instruction: Perform | Designator, kb: KnowledgeBase
-) -> tuple[str, str | None, str | None]:
-    """``(phrase, tool, object)`` of an action designator; tool/object None when absent."""
+@dataclass(frozen=True, slots=True)
+class _Reading:
+    """What an action or motion designator names: the action phrase, the tool (None when
+    absent), the related object from its location (None when absent) and, when a ``(tool ...)``
+    is named, the ``(object ...)`` acted on, resolved only if the action needs it."""
+
+    phrase: str
+    tool: str | None
+    related: str | None
+    acted_on: Callable[[], str] | None = None
+    kind: str = "action"
+    located_by: str = "the designator"
+
+
+def _reading_of(instruction: Instruction, kb: KnowledgeBase) -> _Reading:
+    if isinstance(instruction, Triple):
+        return _Reading(
+            instruction.action, instruction.tool, instruction.object, located_by="the triple"
+        )
+    return _read_designator(instruction, kb)
+
+
+def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> _Reading:
+    """The reading of an action or motion designator (see :func:`interpret`)."""
     designator = instruction.action if isinstance(instruction, Perform) else instruction
-    if not isinstance(designator, Designator) or designator.kind != "action":
+    if not isinstance(designator, Designator) or designator.kind not in ACTING_KINDS:
+        what = (
+            f"{article(designator.kind)} {designator.kind} designator"
+            if isinstance(designator, Designator)
+            else _describe(designator)
+        )
         raise _Skip(
-            f"{_describe(designator)} is not an action designator; only (an action ...) or "
-            "(perform (an action ...)) describes a constraint"
+            f"{what} is not an instruction; only (an action ...), (a motion ...) or "
+            "(perform ...) describes a constraint"
         )
     type_words = _type_words(designator)
+    _check_verb(kb, type_words, designator.kind)
     bindings = dict(_bindings(designator))
-    tool = None
-    tool_property = designator.get("object")
+    tool_property = _get(designator, "tool")
+    object_property = _get(designator, "object")
+    acted_on = None
     if tool_property is not None:
-        tool = _frame_of(_single_value(tool_property, "object"), kb, bindings, "tool")
+        tool = _frame_of(_single_value(tool_property, "tool"), kb, bindings, "tool")
+        if object_property is not None:
+            value = _single_value(object_property, "object")
+            acted_on = functools.partial(_frame_of, value, kb, bindings, "object")
+    elif object_property is not None:
+        tool = _frame_of(_single_value(object_property, "object"), kb, bindings, "tool")
+    else:
+        tool = None
     for prop in designator.properties:
-        if prop.key not in LOCATION_KEYS:
+        key = bare_name(prop.key)
+        if key not in LOCATION_KEYS:
             continue
-        place = _resolve(_single_value(prop, prop.key), bindings)
+        place = _resolve(_single_value(prop, key), bindings)
         if isinstance(place, Designator) and place.kind == "location":
             phrase, obj = _located(type_words, place, kb, bindings)
-            return phrase, tool, obj
-        return type_words, tool, _frame_of(place, kb, bindings, prop.key)
-    return type_words, tool, None
+            return _Reading(phrase, tool, obj, kind=designator.kind)
+        return _Reading(type_words, tool, _frame_of(place, kb, bindings, key), kind=designator.kind)
+    return _Reading(type_words, tool, None, acted_on, kind=designator.kind)
+
+
+def article(word: str) -> str:
+    return "an" if word[:1] in "aeiou" else "a"
+
+
+def _get(designator: Designator, key: str) -> Property | None:
+    """The first property whose key is ``key`` as Lisp compares it (``:type``, ``TYPE``)."""
+    return next((p for p in designator.properties if bare_name(p.key) == key), None)
+
+
+def _word(node: Node) -> str | None:
+    """The text of a symbol (package and keyword marker dropped) or a string; else None."""
+    if isinstance(node, Symbol):
+        return node.name.rpartition(":")[2]
+    if isinstance(node, String):
+        return node.value
+    return None
 
 
 def _type_words(designator: Designator) -> str:
-    prop = designator.get("type")
+    prop = _get(designator, "type")
     if prop is None:
-        raise _Skip("the action designator has no (type ...), so it names no action")
+        raise _Skip(f"the {designator.kind} designator has no (type ...), so it names no action")
     value = _single_value(prop, "type")
-    if isinstance(value, Symbol | String):
-        return normalize_phrase(value.name if isinstance(value, Symbol) else value.value)
-    raise _Skip(f"the action's (type ...) must be a word, not {_describe(value)}")
+    word = _word(value)
+    if word is None:
+        raise _Skip(f"the {designator.kind}'s (type ...) must be a word, not {_describe(value)}")
+    return normalize_phrase(word)
+
+
+def _check_verb(kb: KnowledgeBase, type_words: str, kind: str) -> None:
+    """Ignore, naming the word, a type that is neither a phrase nor the start of one."""
+    if type_words in kb.phrases or any(p.startswith(type_words + " ") for p in kb.phrases):
+        return
+    raise _Skip(UnknownNameError(kind, type_words, kb.phrases).message)
 
 
 def _located(
@@ -178,26 +249,25 @@ def _located(
 ) -> tuple[str, str]:
     """The phrase ``type + relation`` and the related object of a location designator; the
     first relation that makes a known phrase wins."""
-    relations = [p for p in place.properties if p.values]
+    relations = [p for p in place.properties if p.values and not p.key.startswith("?")]
     if not relations:
         raise _Skip("the location designator has no relation such as (under pancake)")
+
+    def phrase_of(relation: Property) -> str:
+        return f"{type_words} {normalize_phrase(bare_name(relation.key))}"
+
     # the first relation that makes a known phrase; else the first, reported as unknown
-    chosen = next(
-        (p for p in relations if f"{type_words} {normalize_phrase(p.key)}" in kb.phrases),
-        relations[0],
-    )
-    phrase = f"{type_words} {normalize_phrase(chosen.key)}"
-    return phrase, _frame_of(_single_value(chosen, chosen.key), kb, bindings, chosen.key)
+    chosen = next((p for p in relations if phrase_of(p) in kb.phrases), relations[0])
+    return phrase_of(chosen), _frame_of(_single_value(chosen, chosen.key), kb, bindings, chosen.key)
 
 
 def _frame_of(node: Node, kb: KnowledgeBase, bindings: dict[str, Node], role: str) -> str:
     """The frame name an object reference denotes: a symbol, ``(an object (name X))``,
     ``(an object (type T))`` or ``(an object-part (part-of X) (type T))``."""
     node = _resolve(node, bindings)
-    if isinstance(node, Symbol):
-        return node.name
-    if isinstance(node, String):
-        return node.value
+    word = _word(node)
+    if word is not None:
+        return word
     if isinstance(node, Designator) and node.kind == "object":
         return _object_designator(node, kb, bindings)
     if isinstance(node, Designator) and node.kind == "object-part":
@@ -206,10 +276,10 @@ def _frame_of(node: Node, kb: KnowledgeBase, bindings: dict[str, Node], role: st
 
 
 def _object_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, Node]) -> str:
-    name = node.get("name")
+    name = _get(node, "name")
     if name is not None:
         return _frame_of(_single_value(name, "name"), kb, bindings, "object name")
-    kind = node.get("type")
+    kind = _get(node, "type")
     if kind is None:
         raise _Skip("(an object ...) needs (name ...) or (type ...) to say which object")
     type_name = _frame_of(_single_value(kind, "type"), kb, bindings, "object type")
@@ -227,8 +297,8 @@ def _object_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, 
 
 
 def _part_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, Node]) -> str:
-    whole_property = node.get("part-of")
-    kind = node.get("type")
+    whole_property = _get(node, "part-of")
+    kind = _get(node, "type")
     if whole_property is None or kind is None:
         raise _Skip("(an object-part ...) needs (part-of OBJECT) and (type PART)")
     whole = _known_object(
@@ -275,8 +345,8 @@ def _bindings(node: Node) -> Iterator[tuple[str, Node]]:
     elif isinstance(node, Property):
         for value in node.values:
             yield from _bindings(value)
-    elif isinstance(node, Form):
-        for value in node.args:
+    elif isinstance(node, Form | DataList):
+        for value in node.args if isinstance(node, Form) else node.items:
             yield from _bindings(value)
     elif isinstance(node, Perform):
         yield from _bindings(node.action)
@@ -287,6 +357,8 @@ def _describe(node: object) -> str:
         return f"({node.quantifier} {node.kind} ...)"
     if isinstance(node, Form):
         return f"({node.head} ...)"
+    if isinstance(node, DataList):
+        return "a list of values"
     if isinstance(node, Perform):
         return "(perform ...)"
     return type(node).__name__.lower()

@@ -220,7 +220,7 @@ def test_unknown_phrase_is_ignored_with_close_matches(kb):
     assert "did you mean 'flip'" in result.reason
     with pytest.raises(UnknownNameError) as info:
         kb.lookup_phrase("flpi")
-    assert info.value.suggestions == ("flip",)
+    assert info.value.suggestions[0] == "flip"
 
 
 def test_unknown_designator_phrase_is_ignored(kb):
@@ -252,9 +252,9 @@ def test_no_tool_and_no_tool_in_hand_is_ignored(kb):
 
 def test_non_action_designator_is_ignored(kb):
     result = ignored(interpret(NamedInstruction(an("object", prop("type", "spatula"))), kb))
-    assert "is not an action designator" in result.reason
+    assert result.reason.startswith("an object designator is not an instruction")
     result = ignored(interpret(NamedInstruction(Perform(an("location", prop("on", "oven")))), kb))
-    assert "is not an action designator" in result.reason
+    assert result.reason.startswith("a location designator is not an instruction")
 
 
 def test_missing_part_is_ignored_listing_the_parts(kb):

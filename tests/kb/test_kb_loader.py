@@ -263,7 +263,7 @@ def test_warm_start_does_not_import_owlready2(owl_copy, seeded):
     )
     assert result.returncode == 0, result.stderr
     actions, seconds = result.stdout.split()
-    assert int(actions) == 10
+    assert int(actions) == 11
     assert float(seconds) < 1.0  # generous for slow CI; ~0.1 s on a laptop
 
 

@@ -191,8 +191,8 @@ def test_snapshot_is_immutable(kb):
 
 def test_stats_count_the_knowledge(kb):
     stats = kb.stats()
-    assert stats["actions"] == 10
+    assert stats["actions"] == 11
     assert stats["phrases"] == len(kb.phrases) >= 30
-    assert stats["rules"] == 16
+    assert stats["rules"] == 18
     assert stats["objects"] == len(kb.objects) >= 10
     assert stats["force_actions"] == 1
