@@ -202,7 +202,7 @@ def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> _R
             continue
         place = _resolve(_single_value(prop, key), bindings)
         if isinstance(place, Designator) and place.kind == "location":
-            phrase, obj = _located(type_words, place, kb, bindings)
+            phrase, obj = _located(type_words, place, kb, bindings, designator.kind)
             return _Reading(phrase, tool, obj, kind=designator.kind)
         return _Reading(type_words, tool, _frame_of(place, kb, bindings, key), kind=designator.kind)
     return _Reading(type_words, tool, None, acted_on, kind=designator.kind)
@@ -232,6 +232,11 @@ def _type_words(designator: Designator) -> str:
         raise _Skip(f"the {designator.kind} designator has no (type ...), so it names no action")
     value = _single_value(prop, "type")
     word = _word(value)
+    if isinstance(value, Variable):
+        raise _Skip(
+            f"the {designator.kind}'s (type ?{value.name}) is a variable, bound only when the "
+            "planner runs; name the action"
+        )
     if word is None:
         raise _Skip(f"the {designator.kind}'s (type ...) must be a word, not {_describe(value)}")
     return normalize_phrase(word)
@@ -245,7 +250,7 @@ def _check_verb(kb: KnowledgeBase, type_words: str, kind: str) -> None:
 
 
 def _located(
-    type_words: str, place: Designator, kb: KnowledgeBase, bindings: dict[str, Node]
+    type_words: str, place: Designator, kb: KnowledgeBase, bindings: dict[str, Node], kind: str
 ) -> tuple[str, str]:
     """The phrase ``type + relation`` and the related object of a location designator; the
     first relation that makes a known phrase wins."""
@@ -257,8 +262,12 @@ def _located(
         return f"{type_words} {normalize_phrase(bare_name(relation.key))}"
 
     # the first relation that makes a known phrase; else the first, reported as unknown
+    # before its value is looked at (a CRAM (pose ?p) is a run-time variable)
     chosen = next((p for p in relations if phrase_of(p) in kb.phrases), relations[0])
-    return phrase_of(chosen), _frame_of(_single_value(chosen, chosen.key), kb, bindings, chosen.key)
+    phrase = phrase_of(chosen)
+    if phrase not in kb.phrases:
+        raise _Skip(UnknownNameError(kind, phrase, kb.phrases).message)
+    return phrase, _frame_of(_single_value(chosen, chosen.key), kb, bindings, chosen.key)
 
 
 def _frame_of(node: Node, kb: KnowledgeBase, bindings: dict[str, Node], role: str) -> str:
@@ -328,7 +337,10 @@ def _resolve(node: Node, bindings: dict[str, Node]) -> Node:
             node = node.value
         elif isinstance(node, Variable):
             if node.name in seen or node.name not in bindings:
-                raise _Skip(f"the variable ?{node.name} is not bound to a value")
+                raise _Skip(
+                    f"the variable ?{node.name} is not bound to a value; name the object, or bind "
+                    f"it where it is used (?{node.name} = ...)"
+                )
             seen.add(node.name)
             node = bindings[node.name]
         else:
