@@ -1,7 +1,10 @@
 """Symbolic pipeline figures: parse, translate, and knowledge-base start-up.
 
 * ``parse_ratio``: parse + transform of the paper's designator (``symbolink.grammar.parse_text``)
-  against a bare Lark LALR parse of the same text with the same grammar (target <= 1.5).
+  against a bare Lark LALR parse of the same text with the same grammar (target <= 1.5);
+  ``cram_parse_ratio``: the same for ten designators in CRAM's own styles
+  (``tests/fixtures/designators/cram_styles.lisp``: package-qualified heads, keywords, motions,
+  value lists). ``--parse-only`` prints only these two figures.
 * ``translate_us``: in-process ``translate_plan`` of the pancake plan after warm-up, per
   constraint instance (target p50 <= 200 µs, p99 <= 1 ms).
 * ``kb_cold_s`` / ``kb_warm_s``: ``load_knowledge`` in a fresh process with an empty cache
@@ -23,6 +26,7 @@ from _timing import percentiles, sample_us
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_DESIGNATOR = (ROOT / "tests" / "fixtures" / "designators" / "paper.lisp").read_text()
+CRAM_STYLES = (ROOT / "tests" / "fixtures" / "designators" / "cram_styles.lisp").read_text()
 PLAN = ROOT / "examples" / "pancake.plan"
 
 LOAD_SNIPPET = """
@@ -41,16 +45,41 @@ def kb_start_s(cache_dir: str) -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def main() -> None:
+def parse_figures(text: str, n: int = 3000) -> tuple[np.ndarray, np.ndarray, float]:
+    """Samples [µs] of ``parse_text(text)`` and of a bare Lark LALR parse, and their median
+    ratio."""
     import lark
-    from symbolink.grammar import parse_file, parse_text
-    from symbolink.kb import load_knowledge, translate_plan
+    from symbolink.grammar import parse_text
 
     grammar_text = resources.files("symbolink.grammar").joinpath("designator.lark").read_text()
     bare = lark.Lark(grammar_text, parser="lalr")
-    ours = sample_us(lambda: parse_text(PAPER_DESIGNATOR), 3000)
-    baseline = sample_us(lambda: bare.parse(PAPER_DESIGNATOR), 3000)
-    parse_ratio = float(np.median(ours) / np.median(baseline))
+    ours = sample_us(lambda: parse_text(text), n)
+    baseline = sample_us(lambda: bare.parse(text), n)
+    return ours, baseline, float(np.median(ours) / np.median(baseline))
+
+
+def main() -> None:
+    from symbolink.grammar import parse_file
+    from symbolink.kb import load_knowledge, translate_plan
+
+    ours, baseline, parse_ratio = parse_figures(PAPER_DESIGNATOR)
+    cram_ours, cram_base, cram_ratio = parse_figures(CRAM_STYLES, 1000)
+    if "--parse-only" in sys.argv[1:]:
+        print(f"parse ratio, paper designator: {parse_ratio:.3f} (target <= 1.5)")
+        print(f"parse ratio, CRAM styles:      {cram_ratio:.3f} (target <= 1.5)")
+        print(
+            json.dumps(
+                {
+                    "name": "symbolic-parse",
+                    "parse_ratio": round(parse_ratio, 3),
+                    "cram_parse_ratio": round(cram_ratio, 3),
+                    "cram_parse_us": percentiles(cram_ours),
+                    "cram_bare_lark_us": percentiles(cram_base),
+                    "baseline": "bare lark LALR parse",
+                }
+            )
+        )
+        return
 
     with tempfile.TemporaryDirectory() as cache:
         kb = load_knowledge(cache_dir=cache)
@@ -70,6 +99,7 @@ def main() -> None:
         ("parse+transform paper designator [us]", p_parse["median"], p_parse["p99"], ""),
         ("bare Lark LALR parse (baseline) [us]", p_base["median"], p_base["p99"], ""),
         ("parse ratio", parse_ratio, float("nan"), "<= 1.5"),
+        ("parse ratio, CRAM styles", cram_ratio, float("nan"), "<= 1.5"),
         ("translate per constraint [us]", p_tr["median"], p_tr["p99"], "p50 <= 200, p99 <= 1000"),
         ("KB cold start, HermiT [s] (min/max)", min(cold), max(cold), "<= 2"),
         ("KB warm start, cache [s] (min/max)", min(warm), max(warm), "<= 0.3"),
@@ -83,6 +113,7 @@ def main() -> None:
             {
                 "name": "symbolic",
                 "parse_ratio": round(parse_ratio, 3),
+                "cram_parse_ratio": round(cram_ratio, 3),
                 "parse_us": p_parse,
                 "bare_lark_us": p_base,
                 "translate_us": {"p50": p_tr["median"], "p99": p_tr["p99"]},
