@@ -160,7 +160,7 @@ def ignored_reason(capsys, tmp_path, text: str) -> str:
 
 def test_unknown_action_is_ignored_with_close_matches(tmp_path, capsys):
     reason = ignored_reason(capsys, tmp_path, "('liftt', 'spatula')\n")
-    assert "unknown action 'liftt'" in reason and "did you mean 'lift'?" in reason
+    assert "unknown action 'liftt'" in reason and "did you mean 'lift' or 'lifting'?" in reason
     reason = ignored_reason(capsys, tmp_path, "('move unde', 'spatula', 'pancake')\n")
     assert "did you mean 'move under'" in reason
 
