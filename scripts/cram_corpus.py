@@ -60,7 +60,8 @@ class _Prefix:
 
 
 def _bare(token: str) -> str:
-    return token.rpartition(":")[2].lower()
+    """A symbol's name without package qualifier, ``|...|`` bars or case."""
+    return token.replace("|", "").rpartition(":")[2].lower()
 
 
 #: The features of the Lisp CRAM runs on (SBCL on 64-bit Linux), for ``#+``/``#-``.
