@@ -7,7 +7,7 @@ reads the arithmetic offsets of relation→axis rules. Parsers are built on firs
 
 from __future__ import annotations
 
-from .designator import bare_name
+from .designator import bare_name, describe
 from .errors import ExpressionError, GrammarError
 from .expression import Expression, parse_expression
 from .printer import format_instruction, format_plan
@@ -20,6 +20,7 @@ __all__ = [
     "ExpressionError",
     "GrammarError",
     "bare_name",
+    "describe",
     "format_instruction",
     "format_plan",
     "parse_expression",

@@ -27,7 +27,7 @@ from symbolink.core.designator import (
     Triple,
     Variable,
 )
-from symbolink.grammar import bare_name
+from symbolink.grammar import bare_name, describe
 
 from .names import normalize_name, normalize_phrase
 from .snapshot import KnowledgeBase, ObjectInfo
@@ -86,7 +86,7 @@ def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> Re
         what = (
             f"{_article(designator.kind)} {designator.kind} designator"
             if isinstance(designator, Designator)
-            else _describe(designator)
+            else describe(designator)
         )
         raise Skip(
             f"{what} is not an instruction; only (an action ...), (a motion ...) or "
@@ -149,7 +149,7 @@ def _type_words(designator: Designator) -> str:
             "planner runs; name the action"
         )
     if word is None:
-        raise Skip(f"the {designator.kind}'s (type ...) must be a word, not {_describe(value)}")
+        raise Skip(f"the {designator.kind}'s (type ...) must be a word, not {describe(value)}")
     return normalize_phrase(word)
 
 
@@ -192,7 +192,7 @@ def _frame_of(node: Node, kb: KnowledgeBase, bindings: dict[str, Node], role: st
         return _object_designator(node, kb, bindings)
     if isinstance(node, Designator) and node.kind == "object-part":
         return _part_designator(node, kb, bindings)
-    raise Skip(f"the {role} must be an object, not {_describe(node)}")
+    raise Skip(f"the {role} must be an object, not {describe(node)}")
 
 
 def _object_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, Node]) -> str:
@@ -273,15 +273,3 @@ def _bindings(node: Node) -> Iterator[tuple[str, Node]]:
             yield from _bindings(value)
     elif isinstance(node, Perform):
         yield from _bindings(node.action)
-
-
-def _describe(node: object) -> str:
-    if isinstance(node, Designator):
-        return f"({node.quantifier} {node.kind} ...)"
-    if isinstance(node, Form):
-        return f"({node.head} ...)"
-    if isinstance(node, DataList):
-        return "a list of values"
-    if isinstance(node, Perform):
-        return "(perform ...)"
-    return type(node).__name__.lower()
