@@ -5,10 +5,14 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from .conflict_sweep import axis_conflicts, merge_all
 from .constraints import AxisConflict, LinkageConstraint
 from .designator import NO_SPAN, Span
 from .errors import find_named
 from .linkage import Linkage
+
+#: Most conflicts a step lists (all are counted in ``conflict_count``).
+MAX_LISTED_CONFLICTS = 100
 
 
 @dataclass(frozen=True)
@@ -21,45 +25,51 @@ class ConstraintSet:
       executed.
     * ``conflicts``: Eq. 6 failures between constraints of the same chain and priority. A step
       with conflicts is incompatible; its conflicting chain is left unmerged (never silently
-      merged) and must not be executed.
+      merged) and must not be executed. At most ``MAX_LISTED_CONFLICTS`` are listed;
+      ``conflict_count`` counts them all.
     """
 
     name: str
     constraints: tuple[LinkageConstraint, ...]
     chains: tuple[LinkageConstraint, ...]
     conflicts: tuple[AxisConflict, ...] = ()
+    conflict_count: int = -1  # all conflicts, listed or not; -1: len(conflicts)
+
+    def __post_init__(self) -> None:
+        if self.conflict_count < len(self.conflicts):
+            object.__setattr__(self, "conflict_count", len(self.conflicts))
 
     @property
     def compatible(self) -> bool:
-        return not self.conflicts
+        return not self.conflict_count
 
     @classmethod
-    def build(cls, name: str, constraints: Iterable[LinkageConstraint]) -> ConstraintSet:
-        """Group by chain (tool, object, linkage) and priority, check Eq. 6 pairwise, merge what
-        is compatible."""
+    def build(
+        cls,
+        name: str,
+        constraints: Iterable[LinkageConstraint],
+        max_conflicts: int = MAX_LISTED_CONFLICTS,
+    ) -> ConstraintSet:
+        """Group by chain (tool, object, linkage) and priority, check Eq. 6 by an interval sweep
+        per axis (O(n log n), :mod:`.conflict_sweep`), merge what is compatible. All conflicts
+        are counted; at most ``max_conflicts`` are listed."""
         constraints = tuple(constraints)
         groups: dict[tuple[str, str, Linkage, int], list[LinkageConstraint]] = {}
         for c in constraints:
             groups.setdefault((c.tool, c.object, c.linkage, c.priority), []).append(c)
         chains: list[LinkageConstraint] = []
         conflicts: list[AxisConflict] = []
+        count = 0
         for members in groups.values():
-            group_conflicts = [
-                conflict
-                for i, a in enumerate(members)
-                for b in members[i + 1 :]
-                for conflict in a.conflicts_with(b)
-            ]
-            if group_conflicts:
+            group_count, group_conflicts = axis_conflicts(members, max_conflicts - len(conflicts))
+            if group_count:
+                count += group_count
                 conflicts.extend(group_conflicts)
                 chains.extend(members)
                 continue
-            merged = members[0]
-            for other in members[1:]:
-                merged = merged.merged_with(other)
-            chains.append(merged)
+            chains.append(merge_all(members))
         chains.sort(key=lambda c: c.priority)
-        return cls(name, constraints, tuple(chains), tuple(conflicts))
+        return cls(name, constraints, tuple(chains), tuple(conflicts), count)
 
     def to_wire(self) -> dict[str, object]:
         return {
@@ -67,6 +77,7 @@ class ConstraintSet:
             "chains": [c.to_wire() for c in self.chains],
             "compatible": self.compatible,
             "conflicts": [c.to_wire() for c in self.conflicts],
+            "conflict_count": self.conflict_count,
         }
 
 

@@ -72,6 +72,7 @@ TRANSLATION: dict[str, Any] = {
             ],
             "compatible": True,
             "conflicts": [],
+            "conflict_count": 0,
         }
     ],
     "ignored": [],
@@ -157,6 +158,7 @@ CHECK_ANSWER: dict[str, Any] = {
                     "[0.15, +inf]",
                 }
             ],
+            "conflict_count": 1,
         }
     ],
     "compatible": False,

@@ -317,6 +317,7 @@ class CheckStepIn(_Strict):
     chains: list[ChainWire] = Field(min_length=1, max_length=256)
     compatible: bool | None = None
     conflicts: list[dict[str, Any]] | None = None
+    conflict_count: int | None = None
 
 
 class CheckRequest(_Strict):
@@ -372,7 +373,8 @@ class StepOut(_Answer):
     name: str
     chains: list[ChainOut]
     compatible: bool
-    conflicts: list[ConflictOut]
+    conflicts: list[ConflictOut] = Field(description="The first conflicts (at most 100).")
+    conflict_count: int = Field(description="All conflicts of the step, listed or not.")
 
 
 class IgnoredOut(_Answer):
