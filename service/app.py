@@ -25,15 +25,16 @@ from symbolink import __version__
 from .body_guard import BodyGuard
 from .cache import AnswerCache
 from .errors import OntologyRejected
+from .executions import ExecutionPool
 from .metrics import Metrics, MetricsMiddleware
 from .models import problem_schema
 from .problems import install_problem_handlers
 from .routers import check, execute, health, kb, problems, translate
-from .runtime import Runtime
 from .services import Services
 from .settings import Settings, get_settings
 from .state import KnowledgeState
 from .watch import watch_ontology
+from .work_pool import WorkPool
 
 if TYPE_CHECKING:
     from symbolink.kb import KnowledgeBase
@@ -96,7 +97,8 @@ def create_app(
         state=state,
         metrics=metrics,
         cache=AnswerCache(settings.translate_cache_size),
-        runtime=Runtime(settings),
+        work=WorkPool(settings.worker_threads, settings.max_queued),
+        executions=ExecutionPool(settings),
     )
 
     async def initial_load() -> None:
@@ -117,8 +119,11 @@ def create_app(
                 tasks.start_soon(
                     watch_ontology, state, _watched_path(settings, state), settings.watch_interval
                 )
-            yield
-            tasks.cancel_scope.cancel()
+            try:
+                yield
+            finally:
+                tasks.cancel_scope.cancel()
+                await services.executions.close()
 
     app = FastAPI(
         title="symbolink",

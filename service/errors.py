@@ -27,11 +27,49 @@ class KnowledgeNotReady(ServiceError):
 
 
 class LimitExceeded(ServiceError):
-    """A request asks for more work than the settings allow (steps, simulated time, samples)."""
+    """A request asks for more work than the settings allow (steps, simulated time, samples).
+
+    ``setting`` (a details member) names the environment variable that sets the limit.
+    """
 
     title = "request exceeds a limit"
     status = 422
     slug = "limit-exceeded"
+
+
+def over_limit(
+    what: str, requested: float, limit: float, setting: str, unit: str = "", hint: str = ""
+) -> None:
+    """Raise :class:`LimitExceeded` when ``requested`` > ``limit``; ``setting`` is the field of
+    :class:`~symbolink.service.settings.Settings` (named as its environment variable)."""
+    if requested <= limit:
+        return
+    variable = "SYMBOLINK_" + setting.upper()
+    raise LimitExceeded(
+        f"{what}: {requested}{unit} exceeds the limit of {limit}{unit} (set by {variable})"
+        + (f"; {hint}" if hint else ""),
+        limit=limit,
+        requested=requested,
+        what=what,
+        setting=variable,
+    )
+
+
+class ServiceBusy(ServiceError):
+    """Every worker is busy and the queue of waiting requests is full: try again later."""
+
+    title = "service busy"
+    status = 429
+    slug = "service-busy"
+    headers = {"Retry-After": "1"}  # noqa: RUF012
+
+
+class ExecutionTimedOut(ServiceError):
+    """An execution or rank test ran longer (wall-clock time) than the server allows."""
+
+    title = "execution timed out"
+    status = 422
+    slug = "execution-timeout"
 
 
 class ReloadDisabled(ServiceError):

@@ -9,9 +9,11 @@ by the core types' ``to_wire()``.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -212,12 +214,29 @@ class ExecuteOptionsIn(_Strict):
     seed: int | None = Field(default=None, ge=0, description="Seed of the rank test.")
 
 
+def _finite_numbers(value: Any, where: str = "scene") -> Any:
+    """Refuse a number JSON can spell but a float cannot hold (``1e999`` reads as infinity)."""
+    stack = [(where, value)]
+    while stack:
+        path, item = stack.pop()
+        if isinstance(item, float) and not math.isfinite(item):
+            raise ValueError(f"{path}: {item} is not a finite number")
+        if isinstance(item, dict):
+            stack.extend((f"{path}.{key}", child) for key, child in item.items())
+        elif isinstance(item, list):
+            stack.extend((f"{path}[{i}]", child) for i, child in enumerate(item))
+    return value
+
+
+InlineScene = Annotated[dict[str, Any], AfterValidator(_finite_numbers)]
+
+
 class ExecuteRequest(PlanIn):
     """A plan to translate and execute on a robot in a scene (simulated)."""
 
     model_config = ConfigDict(json_schema_extra={"examples": examples.EXECUTE_REQUESTS})
 
-    scene: dict[str, Any] | None = Field(
+    scene: InlineScene | None = Field(
         default=None, description="An inline scene (docs/scene.md); default: the bundled one."
     )
     robot: Name | None = Field(
@@ -335,7 +354,7 @@ class CheckRequest(_Strict):
         "scene unless `robot`/`scene` are given (either implies the test).",
     )
     robot: Name | None = Field(default=None, description="URDF file in the robots folder.")
-    scene: dict[str, Any] | None = Field(default=None, description="An inline scene.")
+    scene: InlineScene | None = Field(default=None, description="An inline scene.")
     samples: int = Field(default=32, ge=1, description="Sampled robot configurations.")
     seed: int = Field(default=0, ge=0, description="Seed of the configuration sampler.")
 

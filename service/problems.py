@@ -143,8 +143,30 @@ PROBLEM_TYPES: dict[str, ProblemType] = _types(
         "limit-exceeded",
         "request exceeds a limit",
         422,
-        "The request asks for more work than allowed (steps, simulated time, samples); `limit` "
-        "and `requested` give the numbers.",
+        "The request asks for more work than allowed (instructions, steps, members, simulated "
+        "time, samples, answer size); `limit` and `requested` give the numbers, `setting` the "
+        "environment variable that sets the limit.",
+    ),
+    ProblemType(
+        "service-busy",
+        "service busy",
+        429,
+        "Every worker is busy and the queue of waiting requests is full (SYMBOLINK_MAX_QUEUED "
+        "and SYMBOLINK_MAX_QUEUED_EXECUTIONS); retry after `Retry-After` seconds.",
+    ),
+    ProblemType(
+        "execution-timeout",
+        "execution timed out",
+        422,
+        "An execution or rank test ran longer than SYMBOLINK_EXECUTION_WALL_TIMEOUT [s] of wall "
+        "time and was stopped; `completed_steps` and `steps` say how far it got.",
+    ),
+    ProblemType(
+        "client-closed-request",
+        "client closed request",
+        499,
+        "The client hung up before the answer was ready; its execution was stopped. Only the "
+        "server's log and metrics see this.",
     ),
     ProblemType(
         "reload-disabled",
@@ -179,6 +201,17 @@ PROBLEM_TYPES: dict[str, ProblemType] = _types(
 )
 
 
+class ProblemResponse(JSONResponse):
+    """A JSON answer that no content can make fail: non-finite numbers become null, lone
+    surrogates (from ``\\ud800`` escapes in a request that an error message quotes) JSON
+    escapes."""
+
+    def render(self, content: Any) -> bytes:
+        from .pipeline import encode
+
+        return encode(content)
+
+
 def problem_response(
     instance: str,
     slug: str,
@@ -202,7 +235,7 @@ def problem_response(
     for key, value in (extensions or {}).items():
         if key not in _STANDARD:
             body[key] = value
-    return JSONResponse(
+    return ProblemResponse(
         jsonable_encoder(body),
         status_code=status,
         headers=dict(headers or {}),
@@ -282,6 +315,13 @@ async def _http_error(request: Request, exc: Exception) -> JSONResponse:
 
 
 async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
+    if isinstance(exc, RecursionError | MemoryError):  # input too deep or too large for a step
+        return problem_response(
+            _instance(request),
+            "limit-exceeded",
+            f"the request needs more {'depth' if isinstance(exc, RecursionError) else 'memory'} "
+            "than the server allows; send a smaller or flatter one",
+        )
     log.exception("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
     return problem_response(
         _instance(request),

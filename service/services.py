@@ -2,39 +2,34 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Annotated
 
-import anyio
 from fastapi import Depends, Request
 
 from .cache import AnswerCache
+from .executions import ExecutionPool
 from .metrics import Metrics
-from .runtime import Runtime
 from .settings import Settings
 from .state import KnowledgeState
+from .work_pool import WorkPool
 
 
 @dataclass
 class Services:
-    """The app's settings, KB snapshot holder, metrics, answer cache and robot runtime."""
+    """The app's settings, KB snapshot holder, metrics, answer cache, worker threads
+    and execution worker processes (which load robots and scenes)."""
 
     settings: Settings
     state: KnowledgeState
     metrics: Metrics
     cache: AnswerCache
-    runtime: Runtime
-    _limiter: anyio.CapacityLimiter | None = field(default=None, repr=False)
+    work: WorkPool
+    executions: ExecutionPool
 
     async def runtime_preload(self) -> None:
-        """Load the bundled robot and scene in a worker thread."""
-        await anyio.to_thread.run_sync(self.runtime.preload, abandon_on_cancel=True)
-
-    def execution_limiter(self) -> anyio.CapacityLimiter:
-        """Bounds the executions (and rank tests) running at once; made inside the loop."""
-        if self._limiter is None:
-            self._limiter = anyio.CapacityLimiter(self.settings.max_concurrent_executions)
-        return self._limiter
+        """Start an execution worker process and load the bundled robot and scene in it."""
+        await self.executions.run(("preload",))
 
 
 async def get_services(request: Request) -> Services:

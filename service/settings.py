@@ -47,11 +47,34 @@ class Settings(BaseSettings):
     max_plan_depth: int = Field(
         default=64, ge=4, le=512, description="Deepest parenthesis nesting of plan text."
     )
-    inline_translate_bytes: int = Field(
-        default=4096,
-        ge=0,
-        description="[bytes] bodies up to this size are translated on the event loop; larger "
-        "ones in a worker thread.",
+    max_instructions: int = Field(
+        default=1024,
+        ge=1,
+        description="Most instructions of one plan, text or triples, counted over all steps "
+        "(a triple named by two steps counts twice).",
+    )
+    max_plan_steps: int = Field(default=256, ge=1, description="Most steps of one plan.")
+    max_step_members: int = Field(default=256, ge=1, description="Most instructions of one step.")
+    max_check_chains: int = Field(
+        default=1024, ge=1, description="Most chains of one /v1/check request, all steps."
+    )
+    max_rank_work: int = Field(
+        default=16_384,
+        ge=1,
+        description="Most (chain pair × sample) evaluations of the rank tests of one request.",
+    )
+    max_answer_bytes: int = Field(
+        default=8 * 2**20, ge=4096, description="[bytes] largest answer; larger gets 422."
+    )
+    worker_threads: int = Field(
+        default=4,
+        ge=1,
+        le=64,
+        description="Threads that parse, translate, check and encode (the event loop only does "
+        "I/O).",
+    )
+    max_queued: int = Field(
+        default=64, ge=0, description="Requests waiting for a worker thread; more get 429."
     )
     translate_cache_size: int = Field(
         default=1024, ge=0, description="Entries of the (KB digest, body) → answer LRU; 0 = off."
@@ -72,7 +95,21 @@ class Settings(BaseSettings):
     )
     min_dt: float = Field(default=0.001, gt=0, description="[s] smallest control period.")
     max_concurrent_executions: int = Field(
-        default=1, ge=1, description="Executions running at once per process (the rest wait)."
+        default=1,
+        ge=1,
+        le=16,
+        description="Executions (and rank tests) running at once per process, each in a worker "
+        "process of its own.",
+    )
+    max_queued_executions: int = Field(
+        default=4, ge=0, description="Executions waiting for a worker process; more get 429."
+    )
+    execution_wall_timeout: float = Field(
+        default=30.0,
+        gt=0,
+        le=3600,
+        description="[s] wall-clock time one execution or rank test may take; then it is "
+        "stopped and answered 422 with how far it got.",
     )
     max_rank_samples: int = Field(
         default=256, ge=1, description="Most sampled configurations of one rank test."

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
-import anyio
-import numpy as np
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
 from symbolink.core import ConstraintSet
 
-from ..errors import LimitExceeded
+from ..disconnect import cancelled_on_disconnect
+from ..errors import over_limit
 from ..models import CheckOut, CheckRequest, problem_responses
-from ..pipeline import encode
+from ..pipeline import encode_answer
+from ..rank import rank_work
 from ..services import ServicesDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
@@ -20,67 +20,51 @@ router = APIRouter(prefix="/v1", tags=["plans"])
 @router.post(
     "/check",
     response_model=CheckOut,
-    responses=problem_responses(400, 413, 415, 422),
+    responses=problem_responses(400, 413, 415, 422, 429),
     summary="Check constraint sets for conflicts",
 )
-async def check(body: CheckRequest, services: ServicesDep) -> Response:
+async def check(body: CheckRequest, request: Request, services: ServicesDep) -> Response:
     """Check each step's chains (wire format, e.g. a /v1/translate answer) for Eq. 6 conflicts.
 
     Constraints on the same chain and priority conflict on an axis when both weight it and their
-    position (or force) ranges do not meet; the answer lists each conflict and the merged chains.
-    With `rank_test` (or a `robot`/`scene`) the chains on different frames are also put through
-    the rank test over `samples` random robot configurations.
+    position (or force) ranges do not meet; the answer lists each conflict (the first 100 per
+    step; `conflict_count` counts all) and the merged chains. With `rank_test` (or a
+    `robot`/`scene`) the chains on different frames are also put through the rank test over
+    `samples` random robot configurations, in an execution worker bounded in wall time.
     """
     settings = services.settings
+    chains = [len(step.chains) for step in body.steps]
+    over_limit("chains of the request", sum(chains), settings.max_check_chains, "max_check_chains")
     # Only a rank test samples configurations: without one, `samples` (default 32) asks for no
     # work, so a server allowing fewer still checks Eq. 6.
-    if body.wants_rank_test and body.samples > settings.max_rank_samples:
-        raise LimitExceeded(
-            f"samples {body.samples} exceeds the limit of {settings.max_rank_samples}",
-            limit=settings.max_rank_samples,
-            requested=body.samples,
+    if body.wants_rank_test:
+        over_limit("samples", body.samples, settings.max_rank_samples, "max_rank_samples")
+        over_limit(
+            "rank-test work (chain pairs × samples)",
+            rank_work(chains, body.samples),
+            settings.max_rank_work,
+            "max_rank_work",
         )
-    sets = [
-        ConstraintSet.build(step.name, [chain.to_core() for chain in step.chains])
-        for step in body.steps
-    ]
-    steps = [s.to_wire() for s in sets]
+
+    def build() -> tuple[list[ConstraintSet], list[dict[str, Any]]]:
+        sets = [
+            ConstraintSet.build(step.name, [chain.to_core() for chain in step.chains])
+            for step in body.steps
+        ]
+        return sets, [s.to_wire() for s in sets]
+
+    sets, steps = await services.work.run(build)
     answer: dict[str, Any] = {"steps": steps, "compatible": all(s.compatible for s in sets)}
     if body.wants_rank_test:
-        runtime = services.runtime
-
-        def run() -> list[list[dict[str, Any]] | None]:
-            robot = runtime.robot(body.robot)
-            scene = runtime.scene(body.scene)
-            answer["robot"] = robot.name
-            answer["scene"] = scene.name
-            return [
-                rank_tests(s, index, robot, scene, body.samples, body.seed)
-                for index, s in enumerate(sets)
-            ]
-
-        results = await anyio.to_thread.run_sync(run, limiter=services.execution_limiter())
+        job = ("rank", body.robot, body.scene, tuple(sets), body.samples, body.seed)
+        results, (robot, scene) = await cancelled_on_disconnect(
+            request, services.executions.run(job)
+        )
+        answer["robot"] = robot
+        answer["scene"] = scene
         for step, tests in zip(steps, results, strict=True):
             step["rank_tests"] = tests
             if tests is None:
                 step["rank_test_skipped"] = "the step is incompatible (Eq. 6 conflicts)"
-    return Response(encode(answer), media_type="application/json")
-
-
-def rank_tests(
-    step: ConstraintSet, index: int, robot: Any, scene: Any, samples: int, seed: int
-) -> list[dict[str, Any]] | None:
-    """Eq. 7 for the step's chains on different reference objects, as an execution runs it.
-
-    Uses the controller's own test (:meth:`StepController.rank_test`) with the seeding of
-    ``execute_step``, so the findings equal those of the execution report. None for an
-    incompatible step (it would not be executed).
-    """
-    from symbolink.controller import ExecutionOptions, StepController
-
-    if not step.compatible:
-        return None
-    options = ExecutionOptions(rank_samples=samples, seed=seed)
-    controller = StepController(step, robot, scene, options)
-    findings = controller.rank_test(np.random.default_rng((seed, index)))
-    return [finding.to_wire() for finding in findings]
+    encoded = await services.work.run(lambda: encode_answer(answer, settings))
+    return Response(encoded, media_type="application/json")

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
-from starlette.concurrency import run_in_threadpool
 from symbolink.core import SymbolinkError
 
 from ..models import TranslateRequest, TranslationOut, problem_responses
-from ..pipeline import encode, translate
+from ..pipeline import encode_answer, translate
 from ..services import ServicesDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
@@ -16,7 +15,7 @@ router = APIRouter(prefix="/v1", tags=["plans"])
 @router.post(
     "/translate",
     response_model=TranslationOut,
-    responses=problem_responses(400, 413, 415, 422, 503),
+    responses=problem_responses(400, 413, 415, 422, 429, 503),
     summary="Translate a plan into constraint sets",
 )
 async def translate_plan(body: TranslateRequest, request: Request, services: ServicesDep):
@@ -24,7 +23,8 @@ async def translate_plan(body: TranslateRequest, request: Request, services: Ser
 
     Instructions that cannot be completed (unknown action, missing object) are reported in
     `ignored` with the reason; a syntax error is a 422 problem with `line`, `column` and
-    `expected`. Answers to identical bodies are cached per KB digest.
+    `expected`. Answers to identical bodies are cached per KB digest. Parsing, translation and
+    encoding run in the worker pool (429 when it and its queue are full).
     """
     kb = services.state.require()
     settings = services.settings
@@ -38,13 +38,10 @@ async def translate_plan(body: TranslateRequest, request: Request, services: Ser
 
     def work() -> tuple[bytes, int]:
         translation = translate(body, kb, settings)
-        return encode(translation.to_wire()), len(translation.ignored)
+        return encode_answer(translation.to_wire(), settings), len(translation.ignored)
 
     try:
-        if len(raw) <= settings.inline_translate_bytes:
-            answer, ignored = work()  # small: cheaper on the loop than a thread hop
-        else:
-            answer, ignored = await run_in_threadpool(work)
+        answer, ignored = await services.work.run(work)
     except SymbolinkError as error:
         services.metrics.translation_errors.labels(error=error.title).inc()
         raise

@@ -1,18 +1,12 @@
-"""POST /v1/execute: bounded simulated executions in a worker thread."""
+"""POST /v1/execute: bounded simulated executions in a worker process."""
 
 from __future__ import annotations
 
-import asyncio
 import json
-import threading
-import time
 from pathlib import Path
 
-import httpx
 import pytest
 from service_helpers import assert_problem
-from symbolink.service.app import create_app
-from symbolink.service.settings import Settings
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 FAST = {"dt": 0.02, "step_timeout": 5.0, "rank_samples": 0}
@@ -172,42 +166,3 @@ def test_an_inline_scene_is_used(client):
         client.post("/v1/execute", json={**body, "scene": scene}), 422, "invalid-scene"
     )
     assert "spatula" in problem["detail"]
-
-
-def test_an_execution_does_not_block_the_event_loop(kb, cache_dir):
-    """While an execution runs in its thread, /healthz is answered."""
-    app = create_app(Settings(cache_dir=cache_dir), knowledge=kb)
-    started = threading.Event()
-    release = threading.Event()
-
-    async def scenario() -> tuple[float, float]:
-        transport = httpx.ASGITransport(app=app)
-        client = httpx.AsyncClient(transport=transport, base_url="http://test")
-        async with app.router.lifespan_context(app), client as http:
-            original = app.state.services.runtime.scene
-
-            def slow_scene(inline):
-                started.set()
-                release.wait(timeout=10)
-                return original(inline)
-
-            app.state.services.runtime.scene = slow_scene
-            body = {"triples": [["lift", "spatula"]], "options": FAST}
-            execution = asyncio.create_task(http.post("/v1/execute", json=body))
-            deadline = time.perf_counter() + 10
-            while not started.is_set() and time.perf_counter() < deadline:
-                await asyncio.sleep(0.01)
-            assert started.is_set()
-            t0 = time.perf_counter()
-            health = await http.get("/healthz")
-            health_time = time.perf_counter() - t0
-            assert health.status_code == 200
-            assert not execution.done()  # answered while the execution is still running
-            release.set()
-            response = await execution
-            assert response.status_code == 200, response.text
-            return health_time, time.perf_counter() - t0
-
-    health_time, total = asyncio.run(scenario())
-    assert health_time < 1.0
-    assert total >= health_time

@@ -1,0 +1,103 @@
+"""The child side of :mod:`.executions`: a process that runs executions and rank tests.
+
+It reads jobs from its end of a pipe and answers with tuples:
+
+* ``("progress", completed, name, reached, time)`` after each executed step (``time`` [s] of
+  simulated time);
+* ``("done", payload, extra)``: an execution's report as encoded JSON bytes with ``extra`` its
+  ``reached`` flag, or a rank test's results (a list) with ``extra`` = (robot, scene);
+* ``("error", module, class name, message, details)`` for a domain error (re-raised by the
+  parent as the same class), ``("crash", text)`` for anything else (a bug).
+
+It keeps its robots and the bundled scene between jobs (its own :class:`Runtime`) and exits
+when the pipe closes. The parent terminates it to stop a job (wall-time bound, client gone).
+"""
+
+from __future__ import annotations
+
+from multiprocessing.connection import Connection
+from typing import Any
+
+from .runtime import Runtime
+from .settings import Settings
+
+
+def serve(conn: Connection, settings: Settings) -> None:
+    """Answer jobs from ``conn`` until it closes."""
+    runtime = Runtime(settings)
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        conn.send(_answer(job, runtime, conn))
+
+
+def _answer(job: tuple[Any, ...], runtime: Runtime, conn: Connection) -> tuple[Any, ...]:
+    from symbolink.core import SymbolinkError
+
+    try:
+        kind, *args = job
+        if kind == "execute":
+            return _execute(runtime, conn, *args)
+        if kind == "preload":
+            runtime.preload()
+            return ("done", None, None)
+        return _rank(runtime, *args)
+    except SymbolinkError as error:
+        kind_of = type(error)
+        return ("error", kind_of.__module__, kind_of.__qualname__, error.message, error.details)
+    except RecursionError:
+        message = "the request nests too deeply for the controller (e.g. a long chain of `on`)"
+        return ("error", "symbolink.service.errors", "LimitExceeded", message, {})
+    except Exception as error:  # a bug: reported as such by the parent
+        return ("crash", f"{type(error).__name__}: {error}")
+
+
+def _execute(
+    runtime: Runtime,
+    conn: Connection,
+    robot_name: str | None,
+    scene: dict[str, Any] | None,
+    steps: tuple[Any, ...],
+    options: dict[str, Any],
+) -> tuple[Any, ...]:
+    from symbolink.controller import (
+        ExecutionOptions,
+        ExecutionReport,
+        execute_step,
+        start_configuration,
+    )
+
+    from .pipeline import encode
+
+    robot = runtime.robot(robot_name)
+    world = runtime.scene(scene)
+    opts = ExecutionOptions(**options)
+    q = start_configuration(robot, world, None)
+    reports = []
+    for index, step in enumerate(steps):
+        report = execute_step(step, robot, world, q, opts, index)
+        reports.append(report)
+        q = report.q_end
+        conn.send(("progress", index + 1, step.name, report.reached, report.time))
+    whole = ExecutionReport(
+        robot=robot.name, scene=world.name, dt=opts.dt, steps=tuple(reports), q_final=q.copy()
+    )
+    return ("done", encode(whole.to_wire()), whole.reached)
+
+
+def _rank(
+    runtime: Runtime,
+    robot_name: str | None,
+    scene: dict[str, Any] | None,
+    sets: tuple[Any, ...],
+    samples: int,
+    seed: int,
+) -> tuple[Any, ...]:
+    from .rank import rank_tests
+
+    robot = runtime.robot(robot_name)
+    world = runtime.scene(scene)
+    results = [rank_tests(s, i, robot, world, samples, seed) for i, s in enumerate(sets)]
+    return ("done", results, (robot.name, world.name))

@@ -1,0 +1,149 @@
+"""Executions and rank tests in worker processes: bounded in wall time, stoppable, queued.
+
+Each running job has a process of its own (:mod:`.execution_worker`, started with ``spawn`` and
+reused for later jobs). The event loop waits on the process' pipe, so it stays free. A job is
+stopped by terminating its process — when it runs longer than the wall-time bound (answered
+422 ``execution-timeout`` with how far it got) or when the request is cancelled (the client
+hung up) — and the next job starts a fresh process. At most ``max_concurrent_executions`` jobs
+run at once; at most ``max_queued_executions`` wait, and more are refused with 429.
+The controller is used as it is: nothing inside it needs to cooperate.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import multiprocessing
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import anyio
+
+from .errors import ExecutionTimedOut
+from .settings import Settings
+from .work_pool import WorkPool
+
+_CONTEXT = multiprocessing.get_context("spawn")
+
+
+class _Worker:
+    """One worker process and the parent's end of its pipe."""
+
+    def __init__(self, settings: Settings) -> None:
+        from .execution_worker import serve
+
+        self.conn, child = _CONTEXT.Pipe()
+        self.process = _CONTEXT.Process(
+            target=serve, args=(child, settings), name="symbolink-execution", daemon=True
+        )
+        self.process.start()
+        child.close()
+
+    def stop(self) -> None:
+        """Terminate the process (SIGTERM, then SIGKILL) and close the pipe."""
+        with contextlib.suppress(OSError, ValueError):
+            self.conn.close()
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(1.0)
+            if self.process.is_alive():
+                self.process.kill()
+                self.process.join(1.0)
+
+
+@dataclass
+class Progress:
+    """How far a job got: the steps it finished (name, reached, simulated time [s])."""
+
+    started: float = field(default_factory=time.monotonic)
+    steps: list[dict[str, Any]] = field(default_factory=list)
+
+
+class ExecutionPool:
+    """Runs ``("execute", ...)`` and ``("rank", ...)`` jobs (see :mod:`.execution_worker`)."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.slots = WorkPool(
+            settings.max_concurrent_executions,
+            settings.max_queued_executions,
+            what="execution workers",
+        )
+        self._idle: list[_Worker] = []
+        self.stopped = 0  # jobs stopped (time bound or client gone): their process was ended
+
+    async def run(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
+        """The job's ``(payload, extra)``; raises its domain error, or
+        :class:`ExecutionTimedOut` after ``execution_wall_timeout`` [s]."""
+        self.slots.admit()
+        self.slots.in_flight += 1
+        try:
+            async with self.slots.limiter:
+                return await self._run_in_worker(job)
+        finally:
+            self.slots.in_flight -= 1
+            self.slots.completed += 1
+
+    async def _run_in_worker(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
+        worker = self._idle.pop() if self._idle else _Worker(self.settings)
+        progress = Progress()
+        limit = self.settings.execution_wall_timeout
+        finished = False
+        try:
+            with anyio.move_on_after(limit) as scope:
+                worker.conn.send(job)
+                while True:
+                    await anyio.wait_readable(worker.conn.fileno())
+                    message = worker.conn.recv()
+                    if message[0] != "progress":
+                        break
+                    _, _, name, reached, sim_time = message
+                    progress.steps.append({"name": name, "reached": reached, "time": sim_time})
+            if scope.cancelled_caught:
+                raise _timed_out(job, progress, limit)
+            finished = True
+        finally:
+            if finished:
+                self._idle.append(worker)
+            else:  # timed out, cancelled (client gone) or the process died: end it
+                self.stopped += 1
+                await anyio.to_thread.run_sync(worker.stop)
+        return _result(message)
+
+    async def close(self) -> None:
+        """End every idle worker process."""
+        workers, self._idle = self._idle, []
+        for worker in workers:
+            await anyio.to_thread.run_sync(worker.stop)
+
+
+def _timed_out(job: tuple[Any, ...], progress: Progress, limit: float) -> ExecutionTimedOut:
+    what = "execution" if job[0] == "execute" else "rank test"
+    total = len(job[3]) if job[0] == "execute" else None
+    done = len(progress.steps)
+    so_far = f"; {done} of {total} steps had finished" if total is not None else ""
+    return ExecutionTimedOut(
+        f"the {what} took longer than {limit} s of wall time and was stopped{so_far} "
+        "(the limit is set by SYMBOLINK_EXECUTION_WALL_TIMEOUT)",
+        limit=limit,
+        setting="SYMBOLINK_EXECUTION_WALL_TIMEOUT",
+        elapsed=round(time.monotonic() - progress.started, 3),
+        completed_steps=done,
+        total_steps=total,
+        steps=progress.steps,
+    )
+
+
+def _result(message: tuple[Any, ...]) -> tuple[Any, Any]:
+    kind = message[0]
+    if kind == "done":
+        return message[1], message[2]
+    if kind == "error":
+        _, module, name, text, details = message
+        error_class = getattr(importlib.import_module(module), name)
+        error = error_class.__new__(error_class)  # its own __init__ may take other arguments
+        Exception.__init__(error, text)
+        error.message, error.details = text, details
+        raise error
+    raise RuntimeError(f"the execution worker failed: {message[1]}")
