@@ -46,13 +46,24 @@ class Runtime:
         folder = self._settings.robots_dir
         return (folder if folder is not None else bundled_robots_dir()).resolve()
 
+    #: Most files :meth:`known_robots` looks at (a huge folder costs no more).
+    MAX_LISTED = 1000
+
     def known_robots(self) -> list[str]:
         """The URDF files of the robots folder that :meth:`resolve_robot` accepts (relative
-        names, sorted): a symlink out of the folder is not listed."""
-        folder = self.robots_dir
-        if not folder.is_dir():
+        names, sorted, at most :attr:`MAX_LISTED` looked at): a symlink out of the folder, a
+        symlink loop or an unreadable entry is not listed."""
+        try:
+            folder = self.robots_dir
+            if not folder.is_dir():
+                return []
+            names = []
+            for index, path in enumerate(folder.rglob("*.urdf")):
+                if index >= self.MAX_LISTED:
+                    break
+                names.append(str(path.relative_to(folder)))
+        except (OSError, RuntimeError, ValueError):  # RuntimeError: a symlink loop (3.11)
             return []
-        names = (str(p.relative_to(folder)) for p in folder.rglob("*.urdf"))
         return sorted(name for name in names if self._inside(folder, name) is not None)
 
     @staticmethod
@@ -67,13 +78,21 @@ class Runtime:
         try:
             resolved = (folder / candidate).resolve()
             inside = resolved.is_relative_to(folder) and resolved.is_file()
-        except (OSError, ValueError):  # a name the file system cannot look up
+        except (OSError, RuntimeError, ValueError):  # unreadable, a symlink loop, a bad name
             return None
         return resolved if inside and resolved.suffix.lower() == ".urdf" else None
 
     def resolve_robot(self, name: str) -> Path:
         """The URDF file ``name`` inside the robots folder, or :class:`RobotNotAllowed`."""
-        resolved = self._inside(self.robots_dir, name)
+        try:
+            folder = self.robots_dir
+        except (OSError, RuntimeError) as error:  # the folder itself is a symlink loop
+            raise RobotNotAllowed(
+                f"the robots folder cannot be read ({type(error).__name__}); ask the operator",
+                robot=name,
+                known=[],
+            ) from None
+        resolved = self._inside(folder, name)
         if resolved is None:
             known = self.known_robots()
             raise RobotNotAllowed(

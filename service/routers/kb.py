@@ -81,17 +81,27 @@ def synonyms_wire(kb: Any) -> list[dict[str, Any]]:
     ]
 
 
-def _cached_listing(request: Request, services: Any, name: str, build: Any) -> Response:
-    """A listing of the serving snapshot, with its digest as ETag (304 when unchanged)."""
+def none_match(header: str | None, etag: str) -> bool:
+    """Whether ``If-None-Match: header`` matches ``etag`` (RFC 9110 §13.1.2): ``*`` matches
+    any current representation; entity tags compare weakly (``W/"x"`` matches ``"x"``)."""
+    if header is None:
+        return False
+    tags = {tag.strip().removeprefix("W/") for tag in header.split(",")}
+    return "*" in tags or etag.removeprefix("W/") in tags
+
+
+async def _cached_listing(request: Request, services: Any, name: str, build: Any) -> Response:
+    """A listing of the serving snapshot, with its digest as ETag (304 when unchanged); built
+    and encoded in the worker pool once per snapshot."""
     kb = services.state.require()
     etag = f'"{kb.digest}"'
     headers = {"ETag": etag, "Cache-Control": "no-cache"}
-    if etag in {t.strip() for t in request.headers.get("if-none-match", "").split(",")}:
+    if none_match(request.headers.get("if-none-match"), etag):
         return Response(status_code=304, headers=headers)
     key = (kb.digest, name, b"")
     answer = services.cache.get(key)
     if answer is None:
-        answer = encode(build(kb))
+        answer = await services.work.run(lambda: encode(build(kb)))
         services.cache.put(key, answer)
     return Response(answer, media_type="application/json", headers=headers)
 
@@ -130,19 +140,19 @@ async def kb_info(services: ServicesDep) -> dict[str, Any]:
 @router.get("/actions", response_model=list[ActionOut], responses=LISTING_RESPONSES)
 async def actions(request: Request, services: ServicesDep) -> Response:
     """Actions with their relation→axis rules, position/force kind and phrases."""
-    return _cached_listing(request, services, "kb/actions", actions_wire)
+    return await _cached_listing(request, services, "kb/actions", actions_wire)
 
 
 @router.get("/objects", response_model=list[ObjectOut], responses=LISTING_RESPONSES)
 async def objects(request: Request, services: ServicesDep) -> Response:
     """Objects and parts with their sizes [m], linkage, parts and KnowRob alignment."""
-    return _cached_listing(request, services, "kb/objects", objects_wire)
+    return await _cached_listing(request, services, "kb/objects", objects_wire)
 
 
 @router.get("/synonyms", response_model=list[SynonymOut], responses=LISTING_RESPONSES)
 async def synonyms(request: Request, services: ServicesDep) -> Response:
     """Every phrase the synonym lookup knows, the action it names and its move/keep mode."""
-    return _cached_listing(request, services, "kb/synonyms", synonyms_wire)
+    return await _cached_listing(request, services, "kb/synonyms", synonyms_wire)
 
 
 #: The reload token as an OpenAPI security scheme; a missing or non-Bearer header gives None.
