@@ -126,6 +126,25 @@ class Settings(BaseSettings):
     )
 
     # -- HTTP -----------------------------------------------------------------------------------
+    max_header_bytes: int = Field(
+        default=16_384,
+        ge=1024,
+        description="[bytes] longest request head (request line and headers); longer gets 431.",
+    )
+    header_timeout: float = Field(
+        default=10.0,
+        gt=0,
+        description="[s] for a request head to arrive after the connection (or the request) "
+        "began; then 408 and the connection is closed.",
+    )
+    body_timeout: float = Field(
+        default=30.0,
+        gt=0,
+        description="[s] for a request body to arrive after its head; then 408 and close.",
+    )
+    max_connections: int = Field(
+        default=1024, ge=1, description="Open connections per server process; more get 503."
+    )
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list,
         description="Origins allowed by CORS (comma-separated or a JSON list); empty = CORS off.",
