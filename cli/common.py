@@ -7,6 +7,18 @@ import json
 import sys
 from pathlib import Path
 
+from symbolink.core import SymbolinkError
+
+from .files import (
+    MAX_ONTOLOGY_BYTES,
+    MAX_PLAN_BYTES,
+    MAX_ROBOT_BYTES,
+    MAX_SCENE_BYTES,
+    check_regular,
+    printable,
+    read_text,
+)
+
 
 def add_ontology_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -30,9 +42,12 @@ def print_json(data: object) -> None:
 
 
 def load_kb(args: argparse.Namespace):
-    """The knowledge base named by ``--ontology`` (bundled by default)."""
+    """The knowledge base named by ``--ontology`` (bundled by default; a regular file of at
+    most :data:`~.files.MAX_ONTOLOGY_BYTES`)."""
     from symbolink.kb import load_knowledge
 
+    if args.ontology is not None:
+        check_regular(args.ontology, "ontology", MAX_ONTOLOGY_BYTES)
     return load_knowledge(args.ontology)
 
 
@@ -59,15 +74,39 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
 
 
 def load_robot_and_scene(args: argparse.Namespace):
-    from symbolink.controller import load_robot, load_scene
+    """The robot and scene named by ``--robot`` and ``--scene`` (regular files, size-capped,
+    the scene UTF-8 JSON), the bundled ones by default."""
+    from symbolink.controller import load_robot, load_scene, scene_from_dict
 
-    return load_robot(args.robot), load_scene(args.scene)
+    if args.robot is not None:
+        check_regular(args.robot, "robot", MAX_ROBOT_BYTES)
+    robot = load_robot(args.robot)
+    if args.scene is None:
+        return robot, load_scene()
+    text = read_text(args.scene, "scene", MAX_SCENE_BYTES)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise SymbolinkError(
+            f"scene {printable(str(args.scene))!r} is not JSON: {error.msg} at line "
+            f"{error.lineno}, column {error.colno}"
+        ) from None
+    except RecursionError:
+        raise SymbolinkError(f"scene {printable(str(args.scene))!r} nests too deeply") from None
+    return robot, scene_from_dict(data, source=str(args.scene))
+
+
+def parse_plan_file(path: Path):
+    """The plan in the regular UTF-8 file ``path`` (at most :data:`~.files.MAX_PLAN_BYTES`;
+    the grammar's reader says where a byte is not UTF-8)."""
+    from symbolink.grammar import parse_file
+
+    check_regular(path, "plan", MAX_PLAN_BYTES)
+    return parse_file(path, max_bytes=MAX_PLAN_BYTES)
 
 
 def translate_file(path: Path, args: argparse.Namespace):
     """Parse ``path`` and translate it with the knowledge base named by ``--ontology``."""
-    from symbolink.grammar import parse_file
     from symbolink.kb import translate_plan
 
-    plan = parse_file(path)
-    return translate_plan(plan, load_kb(args))
+    return translate_plan(parse_plan_file(path), load_kb(args))

@@ -13,6 +13,7 @@ from .common import (
     bundled_plan,
     load_kb,
     load_robot_and_scene,
+    parse_plan_file,
 )
 from .main import EXIT_OK
 
@@ -50,12 +51,11 @@ def run(args: argparse.Namespace) -> int:
     from symbolink.evaluation.figures import instances_figure
     from symbolink.evaluation.instances import check_reachable, sample_instances
     from symbolink.evaluation.protocol import EvaluationError
-    from symbolink.grammar import parse_file
     from symbolink.kb import translate_plan
 
     if args.n < 1:
         raise EvaluationError(f"--n must be >= 1 instances, got {args.n}")
-    plan = parse_file(args.plan or bundled_plan())
+    plan = parse_plan_file(args.plan or bundled_plan())
     kb = load_kb(args)
     translation = translate_plan(plan, kb)
     step = translation.step(args.step)

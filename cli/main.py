@@ -40,7 +40,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SymbolinkError as error:
-        print(f"symbolink: {error}", file=sys.stderr)
+        from .files import printable
+
+        print(f"symbolink: {printable(str(error))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130

@@ -7,6 +7,8 @@ import math
 import sys
 from pathlib import Path
 
+from symbolink.core import SymbolinkError
+
 from .common import (
     add_execution_options,
     add_json_option,
@@ -15,7 +17,11 @@ from .common import (
     print_json,
     translate_file,
 )
+from .files import printable
 from .main import EXIT_FAILED, EXIT_OK
+
+#: [s] most simulated time per step the command line accepts.
+MAX_TIMEOUT = 3600.0
 
 
 def register(subparsers) -> None:
@@ -37,10 +43,10 @@ def register(subparsers) -> None:
     )
     parser.add_argument(
         "--timeout",
-        type=float,  # ExecutionOptions refuses 0, negatives, NaN and inf with the reason
+        type=float,
         default=60.0,
         metavar="S",
-        help="simulated seconds per step",
+        help=f"simulated seconds per step (0 < S <= {MAX_TIMEOUT:g})",
     )
     parser.set_defaults(func=run)
 
@@ -48,6 +54,11 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from symbolink.controller import ExecutionOptions, execute
 
+    if not (math.isfinite(args.timeout) and 0 < args.timeout <= MAX_TIMEOUT):
+        raise SymbolinkError(
+            f"--timeout: step_timeout must be a finite number > 0 and at most {MAX_TIMEOUT:g} s, "
+            f"got {args.timeout}"
+        )
     translation = translate_file(args.plan or bundled_plan(), args)
     robot, scene = load_robot_and_scene(args)
     options = ExecutionOptions(step_timeout=args.timeout, record_every=0.02 if args.plot else None)
@@ -61,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         wire["ignored"] = [i.to_wire() for i in translation.ignored]
         print_json(wire)
     else:
-        sys.stdout.write(format_report(report, translation))
+        sys.stdout.write(printable(format_report(report, translation)))
         if args.plot:
             print(f"plot: {args.plot}")
     return EXIT_OK if report.reached else EXIT_FAILED

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import add_json_option, add_ontology_option, load_kb, print_json
+from .common import add_json_option, add_ontology_option, load_kb, parse_plan_file, print_json
+from .files import printable
 from .tables import format_translation
 
 
@@ -27,14 +28,13 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from symbolink.grammar import parse_file
     from symbolink.kb import translate_plan
 
-    plan = parse_file(args.file)
+    plan = parse_plan_file(args.file)
     kb = load_kb(args)
     translation = translate_plan(plan, kb)
     if args.json:
         print_json(translation.to_wire())
     else:
-        sys.stdout.write(format_translation(translation))
+        sys.stdout.write(printable(format_translation(translation)))
     return 0 if translation.compatible else 1

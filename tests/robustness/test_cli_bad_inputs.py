@@ -80,13 +80,11 @@ def test_a_ten_megabyte_file_is_refused_by_size(tmp_path, capsys):
     assert_one_paragraph(err, str(path), f"input is {path.stat().st_size} bytes", "the limit is")
 
 
-def test_an_endless_stream_is_refused_by_size_with_a_true_message(capsys):
-    """BUG (grammar/reader.py ``parse_file``): the reader stops after the limit (good) but
-    reports the size from ``fstat``, which is 0 for a device or pipe: "input is 0 bytes; the
-    limit is 262144". It should say the input is larger than the limit."""
+def test_an_endless_stream_is_refused_before_it_is_read(capsys):
+    """A device is not a regular file: refused without reading (was: read up to the limit)."""
     code, _, err = cli(capsys, "translate", "/dev/zero")
     assert code == 2
-    assert_one_paragraph(err, "/dev/zero", "the limit is 262144")
+    assert_one_paragraph(err, "/dev/zero", "not a regular file")
     assert "input is 0 bytes" not in err
 
 
@@ -100,7 +98,7 @@ def test_ten_thousand_nested_lists_are_refused_at_the_first_too_deep(tmp_path, c
 def test_a_plan_file_that_is_a_directory_or_missing(tmp_path, capsys):
     code, _, err = cli(capsys, "translate", tmp_path)
     assert code == 2
-    assert_one_paragraph(err, "is a directory, not a plan file")
+    assert_one_paragraph(err, "is a directory")
     code, _, err = cli(capsys, "translate", tmp_path / "nope.plan")
     assert code == 2
     assert_one_paragraph(err, "no such file", "nope.plan")
@@ -451,6 +449,14 @@ def test_run_with_a_timeout_that_is_not_a_positive_time(tmp_path, capsys, timeou
     code, _, err = cli(capsys, "run", plan, "--timeout", timeout)
     assert code == 2
     assert_one_paragraph(err, "step_timeout must be a finite number > 0")
+
+
+@pytest.mark.parametrize("timeout", ["1e308", "3601"])
+def test_run_with_a_timeout_beyond_an_hour_is_refused(tmp_path, capsys, timeout):
+    plan = write(tmp_path, "lift.plan", LIFT)
+    code, _, err = cli(capsys, "run", plan, "--timeout", timeout)
+    assert code == 2
+    assert_one_paragraph(err, "at most 3600 s")
 
 
 @pytest.mark.parametrize(
