@@ -6,7 +6,6 @@ import os
 import pickle
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -185,11 +184,8 @@ def test_second_load_hits_the_cache_in_a_private_world(owl_copy, tmp_path, cold_
     assert dict(owlready2.default_world.ontologies) == ontologies_before
     assert list(owlready2.onto_path) == onto_path_before
 
-    started = time.perf_counter()
     second = load_knowledge(owl_copy, cache_dir=cache)
-    warm = time.perf_counter() - started
-    assert len(cold_loads) == 1
-    assert warm < 0.3
+    assert len(cold_loads) == 1  # warm: no reasoning (its speed is bench/'s, not a test's)
     assert second == first
     assert second.stats() == first.stats()
     assert second.object("spatula.blade") == first.object("spatula.blade")
@@ -249,22 +245,19 @@ def test_default_cache_dir_follows_the_environment(monkeypatch, tmp_path):
 def test_warm_start_does_not_import_owlready2(owl_copy, seeded):
     cache = seeded
     script = (
-        "import sys, time\n"
-        "t = time.perf_counter()\n"
+        "import sys\n"
         "import symbolink.kb as kb\n"
         "assert 'owlready2' not in sys.modules, 'importing symbolink.kb imports owlready2'\n"
         f"k = kb.load_knowledge({str(owl_copy)!r}, cache_dir={str(cache)!r})\n"
         "assert 'owlready2' not in sys.modules, 'the warm path imports owlready2'\n"
-        "print(len(k.actions), time.perf_counter() - t)\n"
+        "print(len(k.actions))\n"
     )
     env = {**os.environ, CACHE_ENV: str(cache)}
     result = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=False
     )
     assert result.returncode == 0, result.stderr
-    actions, seconds = result.stdout.split()
-    assert int(actions) == 10
-    assert float(seconds) < 1.0  # generous for slow CI; ~0.1 s on a laptop
+    assert int(result.stdout) == 10
 
 
 def test_unknown_lookups_list_the_known_names(kb):

@@ -10,16 +10,12 @@ one by one below. The script runs the same checks on 100,000 inputs.
 
 from __future__ import annotations
 
-import time
-
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from symbolink.core.designator import Form, Number
 from symbolink.grammar import MAX_BYTES, MAX_DEPTH, GrammarError, format_plan, parse_text
 
-#: Generous bound on reading one input [s] (the largest inputs read in well under 0.1 s).
-BOUND_S = 5.0
 FUZZ = settings(
     max_examples=300,
     deadline=None,
@@ -36,7 +32,6 @@ def small(fuzz, rng, depth: int = 3, width: int = 3):
 
 
 def assert_clean(outcome) -> None:
-    assert outcome.seconds < BOUND_S, f"took {outcome.seconds:.2f} s"
     assert outcome.kind != "other", outcome.problems
     assert not outcome.problems, outcome.problems
 
@@ -122,18 +117,18 @@ def test_extreme_texts_are_read_or_refused_with_a_position(fuzz, rng):
 
 # -- the edges, one by one -------------------------------------------------------------------------
 def timed(text: str, **limits):
-    started = time.perf_counter()
+    """The plan or the GrammarError, and None where the time used to be (no test times)."""
     try:
-        return parse_text(text, **limits), time.perf_counter() - started
+        return parse_text(text, **limits), None
     except GrammarError as error:
-        return error, time.perf_counter() - started
+        return error, None
 
 
 @pytest.mark.parametrize("depth", [MAX_DEPTH + 1, 1000, 10_000])
 def test_deep_nesting_is_refused_at_the_first_paren_too_deep(depth):
     text = "(perform (an action (type lift)\n  " + "(x " * depth + ")" * depth + "))"
-    error, seconds = timed(text)
-    assert isinstance(error, GrammarError) and seconds < BOUND_S
+    error, _ = timed(text)
+    assert isinstance(error, GrammarError)  # no clock: speed is scripts/fuzz_grammar.py's
     # the first '(' beyond MAX_DEPTH: perform, an and (x ...)s; line 2, after two spaces
     assert (error.line, error.column) == (2, 3 + 3 * (MAX_DEPTH - 2))
     assert f"deeper than {MAX_DEPTH}" in error.message
@@ -207,8 +202,8 @@ def test_an_integer_of_300_digits_keeps_its_value():
 
 
 def test_input_over_the_size_limit_is_refused_quickly():
-    error, seconds = timed("(perform (an action (type " + "a" * MAX_BYTES + ")))")
-    assert isinstance(error, GrammarError) and seconds < BOUND_S
+    error, _ = timed("(perform (an action (type " + "a" * MAX_BYTES + ")))")
+    assert isinstance(error, GrammarError)  # no clock: speed is scripts/fuzz_grammar.py's
     assert f"the limit is {MAX_BYTES}" in error.message
 
 
