@@ -243,6 +243,9 @@ def main(argv: list[str] | None = None) -> int:
     env = {
         "SYMBOLINK_TRANSLATE_CACHE_SIZE": "0" if args.no_cache else "1024",
         "SYMBOLINK_MAX_RANK_SAMPLES": "8",
+        # every connection may wait for an execution worker: queue them all (no 429 by design)
+        "SYMBOLINK_MAX_QUEUED_EXECUTIONS": str(args.connections),
+        "SYMBOLINK_MAX_QUEUED": str(args.connections),
     }
     with log.open("wb") as output:
         process = start_server(port, env=env, output=output, cwd=ROOT)

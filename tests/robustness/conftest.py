@@ -35,6 +35,12 @@ def fuzz() -> ModuleType:
 
 
 @pytest.fixture(scope="session")
+def http_fuzz() -> ModuleType:
+    """``scripts/fuzz_http.py`` as a module: request strategies, the client and the run."""
+    return _load("scripts/fuzz_http.py", "robustness_fuzz_http")
+
+
+@pytest.fixture(scope="session")
 def safety() -> ModuleType:
     """``bench/controller_safety.py`` as a module: random cases and the checked run."""
     return _load("bench/controller_safety.py", "robustness_controller_safety")
