@@ -36,7 +36,11 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix .
 
 ## Run every bench/NAME.py and collect their last-line JSON into docs/benchmarks.md.
+## The HTTP benchmark needs wrk: installed with apt-get when missing (root), else stop.
 bench: $(STAMP)
+	@command -v wrk >/dev/null || (command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ] && \
+	  (apt-get install -y -qq wrk || (apt-get update -qq && apt-get install -y -qq wrk))) || \
+	  { echo "make bench needs wrk (the HTTP load generator): apt-get install wrk"; exit 1; }
 	$(BIN)/python bench/collect.py
 
 ## Table I on the paper's box (30 trials, both controllers, beside the paper's numbers).

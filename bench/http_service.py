@@ -1,18 +1,22 @@
 """HTTP throughput and latency of ``POST /v1/translate`` against a trivial endpoint.
 
 Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it with ``wrk``
-(32 connections, a few seconds per measurement; an asyncio + httpx generator in a separate
-process when wrk is not installed) and measures:
+(32 connections, a few seconds per measurement) and measures:
 
 * ``POST /v1/translate`` with the paper's pancake designator (identical bodies: answered from the
   (KB digest, body) cache after the first request — a planner repeating itself),
 * ``GET /healthz``, a trivial ``async def`` endpoint, on the same server in the same run (the
   baseline: what the HTTP stack alone costs),
 * with 1 worker also ``POST /v1/translate`` with the cache off (every request parsed and
-  translated).
+  translated) and ``GET /healthz`` on that same server: ``uncached_ratio`` is the issue-11
+  target (≥ 0.5, p99 ≤ 10 ms at 32 connections).
 
-Prints a table, then as the last line one JSON object. Figures, not pass/fail; the targets are
-ratio ≥ 0.5 and p99 ≤ 10 ms at 32 connections. Loopback only; every run is bounded in time.
+wrk is required (``make bench`` installs it with apt when it is missing): an asyncio + httpx
+generator in Python measured itself (about 100 req/s for every endpoint), not the server. Pass
+``--allow-httpx`` to use it anyway; its figures are then labelled as the generator's.
+
+Prints a table, then as the last line one JSON object. Figures, not pass/fail. Loopback only;
+every run is bounded in time.
 """
 
 from __future__ import annotations
@@ -139,8 +143,7 @@ def bench_server(workers: int, cache_dir: str, cache: bool = True) -> dict[str, 
     try:
         wait_ready(base, process, timeout=120.0)
         results = {"translate": measure(f"{base}/v1/translate", "POST", TRANSLATE_BODY, DURATION)}
-        if cache:
-            results["trivial"] = measure(f"{base}/healthz", "GET", None, DURATION)
+        results["trivial"] = measure(f"{base}/healthz", "GET", None, DURATION)
         return results
     finally:
         stop_server(process, timeout=20.0)
@@ -160,14 +163,22 @@ def summary(results: dict[str, dict]) -> dict[str, float]:
     }
 
 
-def main() -> int:
+def main(argv: list[str]) -> int:
     from symbolink.kb import load_knowledge
 
+    if not shutil.which("wrk") and "--allow-httpx" not in argv:
+        print(
+            "bench/http_service.py needs wrk (apt-get install wrk; `make bench` installs it); "
+            "--allow-httpx measures with a Python generator instead, which measures itself",
+            file=sys.stderr,
+        )
+        return 2
     generator = "wrk" if shutil.which("wrk") else "httpx (asyncio, separate process)"
     with tempfile.TemporaryDirectory() as cache_dir:
         load_knowledge(cache_dir=cache_dir)  # reason once; the servers start warm
         one = bench_server(1, cache_dir)
-        uncached = bench_server(1, cache_dir, cache=False)["translate"]
+        uncached_run = bench_server(1, cache_dir, cache=False)
+        uncached = uncached_run["translate"]
         two = bench_server(2, cache_dir)
     s1, s2 = summary(one), summary(two)
 
@@ -178,6 +189,7 @@ def main() -> int:
     rows = [
         (1, "POST /v1/translate", one["translate"]),
         (1, "POST /v1/translate (no cache)", uncached),
+        (1, "GET /healthz (no-cache server)", uncached_run["trivial"]),
         (1, "GET /healthz (trivial)", one["trivial"]),
         (2, "POST /v1/translate", two["translate"]),
         (2, "GET /healthz (trivial)", two["trivial"]),
@@ -187,12 +199,15 @@ def main() -> int:
             f"{workers:>7}  {name:<28} {r['rps']:>9.0f} {r['p50_ms']:>8.2f} {r['p99_ms']:>8.2f} "
             f"{int(r['errors']):>6}"
         )
+    uncached_ratio = uncached["rps"] / uncached_run["trivial"]["rps"]
     print(f"ratio translate/trivial: {s1['ratio']:.2f} (1 worker), {s2['ratio']:.2f} (2 workers)")
+    print(f"ratio uncached translate/trivial (1 worker, same server): {uncached_ratio:.2f}")
     figures = {
         "name": "http",
         **s1,
         "translate_uncached_rps": round(uncached["rps"], 1),
         "translate_uncached_p99_ms": round(uncached["p99_ms"], 3),
+        "uncached_ratio": round(uncached_ratio, 3),
         "workers2": s2,
         "baseline": "trivial async endpoint",
         "generator": "wrk" if shutil.which("wrk") else "httpx",
@@ -208,4 +223,4 @@ if __name__ == "__main__":
         _, _, target, verb, payload, seconds = sys.argv
         print(json.dumps(asyncio.run(_httpx_load(target, verb, payload or None, float(seconds)))))
         sys.exit(0)
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))
