@@ -54,7 +54,11 @@ class Settings(BaseSettings):
         "(a triple named by two steps counts twice).",
     )
     max_plan_steps: int = Field(default=256, ge=1, description="Most steps of one plan.")
-    max_step_members: int = Field(default=256, ge=1, description="Most instructions of one step.")
+    max_step_members: int = Field(
+        default=1024,
+        ge=1,
+        description="Most instructions of one step (explicit `steps` of triples hold at most 256).",
+    )
     max_check_chains: int = Field(
         default=1024, ge=1, description="Most chains of one /v1/check request, all steps."
     )
