@@ -30,10 +30,11 @@ def serve(conn: Connection, settings: Settings) -> None:
             job = conn.recv()
         except (EOFError, OSError):
             return
-        conn.send(_answer(job, runtime, conn))
+        conn.send(answer(job, runtime, conn))
 
 
-def _answer(job: tuple[Any, ...], runtime: Runtime, conn: Connection) -> tuple[Any, ...]:
+def answer(job: tuple[Any, ...], runtime: Runtime, conn: Any) -> tuple[Any, ...]:
+    """The answer tuple of ``job``; progress goes to ``conn.send``."""
     from symbolink.core import SymbolinkError
 
     try:
@@ -56,7 +57,7 @@ def _answer(job: tuple[Any, ...], runtime: Runtime, conn: Connection) -> tuple[A
 
 def _execute(
     runtime: Runtime,
-    conn: Connection,
+    conn: Any,
     robot_name: str | None,
     scene: dict[str, Any] | None,
     steps: tuple[Any, ...],

@@ -52,6 +52,17 @@ class _Worker:
                 self.process.join(1.0)
 
 
+class _ProgressSink:
+    """Stands for the pipe in thread mode: records the worker's progress messages."""
+
+    def __init__(self, progress: Progress) -> None:
+        self.progress = progress
+
+    def send(self, message: tuple[Any, ...]) -> None:
+        _, _, name, reached, sim_time = message
+        self.progress.steps.append({"name": name, "reached": reached, "time": sim_time})
+
+
 @dataclass
 class Progress:
     """How far a job got: the steps it finished (name, reached, simulated time [s])."""
@@ -71,6 +82,7 @@ class ExecutionPool:
             what="execution workers",
         )
         self._idle: list[_Worker] = []
+        self._runtime: Any = None  # execution_workers = "thread" only
         self.stopped = 0  # jobs stopped (time bound or client gone): their process was ended
 
     async def run(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
@@ -86,6 +98,8 @@ class ExecutionPool:
             self.slots.completed += 1
 
     async def _run_in_worker(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
+        if self.settings.execution_workers == "thread":
+            return await self._run_in_thread(job)
         worker = self._idle.pop() if self._idle else _Worker(self.settings)
         progress = Progress()
         limit = self.settings.execution_wall_timeout
@@ -109,6 +123,29 @@ class ExecutionPool:
             else:  # timed out, cancelled (client gone) or the process died: end it
                 self.stopped += 1
                 await anyio.to_thread.run_sync(worker.stop)
+        return _result(message)
+
+    async def _run_in_thread(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
+        """``execution_workers = "thread"``: the job in a thread of this process. A job over
+        its wall time is answered as in a process but cannot be stopped: it runs on, unseen."""
+        from .execution_worker import answer
+        from .runtime import Runtime
+
+        if self._runtime is None:
+            self._runtime = Runtime(self.settings)
+        progress = Progress()
+        runtime = self._runtime
+        limit = self.settings.execution_wall_timeout
+        message: tuple[Any, ...] = ()
+
+        def work() -> tuple[Any, ...]:
+            return answer(job, runtime, _ProgressSink(progress))
+
+        with anyio.move_on_after(limit) as scope:
+            message = await anyio.to_thread.run_sync(work, abandon_on_cancel=True)
+        if scope.cancelled_caught:
+            self.stopped += 1
+            raise _timed_out(job, progress, limit)
         return _result(message)
 
     async def close(self) -> None:

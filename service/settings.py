@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
@@ -107,6 +107,12 @@ class Settings(BaseSettings):
     )
     max_queued_executions: int = Field(
         default=4, ge=0, description="Executions waiting for a worker process; more get 429."
+    )
+    execution_workers: Literal["process", "thread"] = Field(
+        default="process",
+        description="Where executions and rank tests run: `process` (a worker process each, "
+        "stopped at the wall-time bound or when the client hangs up) or `thread` (in this "
+        "process, for embedding and tests: answered at the bound but not stopped).",
     )
     execution_wall_timeout: float = Field(
         default=30.0,

@@ -201,7 +201,9 @@ def places(tmp_path_factory) -> dict[str, Path]:
 
 @pytest.fixture(scope="module")
 def file_client(places) -> Iterator[Any]:
-    with client_for(small_settings(robots_dir=places["robots"])) as client:
+    # in-process executions: the spies below see this process' file reads only
+    settings = small_settings(robots_dir=places["robots"], execution_workers="thread")
+    with client_for(settings) as client:
         client.post("/v1/execute", json={"triples": [["lift", "spatula"]]})  # warm imports
         yield client
 
@@ -300,7 +302,7 @@ def test_a_robot_inside_the_folder_is_what_is_read(places, file_client, recorder
     assert (places["outside"] / "secret.json").resolve() in recorder.resolved()
     recorder.paths.clear()
     body = {"triples": [["lift", "spatula"]], "robot": "arm.urdf", "options": {"step_timeout": 0.1}}
-    file_client.app.state.services.runtime._robots.clear()  # make it load again
+    file_client.app.state.services.executions._runtime._robots.clear()  # make it load again
     assert file_client.post("/v1/execute", json=body).status_code == 200
     assert [Path(p).resolve() for p in urdf_reads] == [(places["robots"] / "arm.urdf").resolve()]
     robots = places["robots"].resolve()

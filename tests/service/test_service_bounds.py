@@ -223,3 +223,11 @@ def test_executions_queue_with_a_bound_and_stop_when_the_request_is_cancelled(kb
     assert_problem(refused, 429, "service-busy")
     assert refused.headers["retry-after"] == "1"
     assert in_flight == 0
+
+
+def test_in_thread_mode_an_execution_over_its_wall_time_is_answered_the_same(make_client):
+    client = make_client(execution_workers="thread", execution_wall_timeout=0.2)
+    # 10,000 cycles: the abandoned thread runs on for a second or so, unseen
+    body = {"text": UNREACHABLE, "options": {**LONG, "step_timeout": 10.0}}
+    problem = assert_problem(client.post("/v1/execute", json=body), 422, "execution-timeout")
+    assert problem["completed_steps"] == 0

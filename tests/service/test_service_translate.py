@@ -216,11 +216,18 @@ def test_without_cache_the_answers_are_the_same(make_client):
     assert 'result="hit"' not in uncached.get("/metrics").text
 
 
-def test_a_large_body_is_translated_off_the_event_loop_with_the_same_answer(make_client):
-    client = make_client(inline_translate_bytes=0)
-    inline = make_client()
+def test_a_large_body_is_translated_as_its_short_form(make_client):
+    client = make_client(worker_threads=1)
     text = ("; padding\n" * 600) + PANCAKE_DESIGNATOR
-    off_loop = client.post("/v1/translate", json={"text": text})
-    on_loop = inline.post("/v1/translate", json={"text": text})
-    assert off_loop.status_code == 200
-    assert off_loop.json() == on_loop.json()
+    padded = client.post("/v1/translate", json={"text": text})
+    short = client.post("/v1/translate", json={"text": PANCAKE_DESIGNATOR})
+    assert padded.status_code == 200
+    strip = [
+        {**c, "sources": [{k: v for k, v in s.items() if k != "line"} for s in c["sources"]]}
+        for c in padded.json()["steps"][0]["chains"]
+    ]
+    assert strip == [
+        {**c, "sources": [{k: v for k, v in s.items() if k != "line"} for s in c["sources"]]}
+        for c in short.json()["steps"][0]["chains"]
+    ]
+    assert client.app.state.services.work.completed == 2  # both went through the pool
