@@ -2,6 +2,7 @@
 
 It reads jobs from its end of a pipe and answers with tuples:
 
+* ``("ready",)`` once, when it has started (imports done, bundled robot and scene loaded);
 * ``("progress", completed, name, reached, time)`` after each executed step (``time`` [s] of
   simulated time);
 * ``("done", payload, extra)``: an execution's report as encoded JSON bytes with ``extra`` its
@@ -15,6 +16,7 @@ when the pipe closes. The parent terminates it to stop a job (wall-time bound, c
 
 from __future__ import annotations
 
+import contextlib
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -23,8 +25,14 @@ from .settings import Settings
 
 
 def serve(conn: Connection, settings: Settings) -> None:
-    """Answer jobs from ``conn`` until it closes."""
+    """Load the bundled robot and scene, say ``("ready",)``, then answer jobs from ``conn``
+    until it closes."""
     runtime = Runtime(settings)
+    # The start-up cost is not the first job's (its wall time is the job's). A broken bundled
+    # robot is reported by the job that uses it.
+    with contextlib.suppress(Exception):
+        runtime.preload()
+    conn.send(("ready",))
     while True:
         try:
             job = conn.recv()

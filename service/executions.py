@@ -26,6 +26,9 @@ from .work_pool import WorkPool
 
 _CONTEXT = multiprocessing.get_context("spawn")
 
+#: [s] most time a worker process may take to start (imports, bundled robot and scene).
+STARTUP_TIMEOUT = 120.0
+
 
 class _Worker:
     """One worker process and the parent's end of its pipe."""
@@ -100,7 +103,7 @@ class ExecutionPool:
     async def _run_in_worker(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
         if self.settings.execution_workers == "thread":
             return await self._run_in_thread(job)
-        worker = self._idle.pop() if self._idle else _Worker(self.settings)
+        worker = self._idle.pop() if self._idle else await self._start_worker()
         progress = Progress()
         limit = self.settings.execution_wall_timeout
         finished = False
@@ -122,8 +125,25 @@ class ExecutionPool:
                 self._idle.append(worker)
             else:  # timed out, cancelled (client gone) or the process died: end it
                 self.stopped += 1
-                await anyio.to_thread.run_sync(worker.stop)
+                with anyio.CancelScope(shield=True):  # also when the request was cancelled
+                    await anyio.to_thread.run_sync(worker.stop)
         return _result(message)
+
+    async def _start_worker(self) -> _Worker:
+        """A new worker process, once it is ready (its start-up is not bounded by the jobs'
+        wall time, but by :data:`STARTUP_TIMEOUT`)."""
+        worker = _Worker(self.settings)
+        ready = False
+        try:
+            with anyio.fail_after(STARTUP_TIMEOUT):
+                await anyio.wait_readable(worker.conn.fileno())
+                ready = worker.conn.recv() == ("ready",)
+        finally:
+            if not ready:  # cancelled (client gone) or the process failed to start
+                self.stopped += 1
+                with anyio.CancelScope(shield=True):
+                    await anyio.to_thread.run_sync(worker.stop)
+        return worker
 
     async def _run_in_thread(self, job: tuple[Any, ...]) -> tuple[Any, Any]:
         """``execution_workers = "thread"``: the job in a thread of this process. A job over

@@ -88,7 +88,8 @@ class Metrics:
         )
         self.executions = Counter(
             "symbolink_executions",
-            "Executions run, by result (reached: every step reached, else unreached).",
+            "Executions, by result (reached: every step reached; unreached; timeout: stopped at "
+            "the wall-time bound; cancelled: the client hung up).",
             ("result",),
             registry=r,
         )

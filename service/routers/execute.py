@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
 
-from ..disconnect import cancelled_on_disconnect
-from ..errors import LimitExceeded, over_limit
+from ..disconnect import ClientGone, cancelled_on_disconnect
+from ..errors import ExecutionTimedOut, LimitExceeded, over_limit
 from ..models import ExecuteOptionsIn, ExecuteOut, ExecuteRequest, problem_responses
 from ..pipeline import encode, translate
 from ..services import ServicesDep
@@ -86,7 +86,12 @@ async def execute(body: ExecuteRequest, request: Request, services: ServicesDep)
     chosen = bounded_options(body.options, len(translation.steps), settings)
     ExecutionOptions(**chosen)  # invalid options are refused here, not in the worker
     job = ("execute", body.robot, body.scene, translation.steps, chosen)
-    report, reached = await cancelled_on_disconnect(request, services.executions.run(job))
+    try:
+        report, reached = await cancelled_on_disconnect(request, services.executions.run(job))
+    except (ExecutionTimedOut, ClientGone) as error:
+        kind = "timeout" if isinstance(error, ExecutionTimedOut) else "cancelled"
+        services.metrics.executions.labels(result=kind).inc()
+        raise
     services.metrics.executions.labels(result="reached" if reached else "unreached").inc()
     ignored = encode([i.to_wire() for i in translation.ignored])
     answer = b'{"ignored":' + ignored + b',"report":' + report + b"}"

@@ -199,6 +199,7 @@ def test_an_execution_over_its_wall_time_is_stopped_and_says_how_far_it_got(make
     assert (problem["completed_steps"], problem["total_steps"]) == (0, 1)
     services = client.app.state.services
     assert services.executions.stopped == 1
+    assert 'symbolink_executions_total{result="timeout"} 1.0' in client.get("/metrics").text
     # the next execution gets a fresh worker process and runs
     quick = {"text": lines(1), "options": {"dt": 0.02, "step_timeout": 2.0, "rank_samples": 0}}
     assert client.post("/v1/execute", json=quick).status_code == 200
