@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
     get_settings.cache_clear()
     try:
-        get_settings()  # refuse bad SYMBOLINK_* values here, not in every worker
+        settings = get_settings()  # refuse bad SYMBOLINK_* values here, not in every worker
     except ValidationError as error:
         problems = "; ".join(
             f"SYMBOLINK_{'_'.join(str(p) for p in e['loc']).upper()}: {e['msg']}"
@@ -121,5 +121,8 @@ def run(args: argparse.Namespace) -> int:
         log_level=args.log_level,
         log_config=log_config(args.log_level),
         http=PROTOCOL,
+        # SIGTERM: requests in flight get at most one execution's wall time, then are cancelled
+        # (which stops their execution workers)
+        timeout_graceful_shutdown=int(settings.execution_wall_timeout) + 5,
     )
     return 0

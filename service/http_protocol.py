@@ -32,6 +32,9 @@ from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from .settings import get_settings
 
+#: [s] a refused connection stays open to drop the rest of the client's data, at most.
+LINGER = 1.0
+
 _REASONS = {
     408: "Request Timeout",
     431: "Request Header Fields Too Large",
@@ -79,6 +82,7 @@ class NoDelayHTTPProtocol(HttpToolsProtocol):  # type: ignore[misc, valid-type]
         self.max_connections = limits.max_connections
         self._in_head = True
         self._head_bytes = 0
+        self._discarding = False
         self._timer: asyncio.TimerHandle | None = None
 
     # -- connection ---------------------------------------------------------------------------
@@ -100,6 +104,8 @@ class NoDelayHTTPProtocol(HttpToolsProtocol):  # type: ignore[misc, valid-type]
         super().connection_lost(exc)
 
     def data_received(self, data: bytes) -> None:
+        if self._discarding:  # refused: read and drop what is still coming (see _refuse)
+            return
         super().data_received(data)
         if self._in_head and not self.transport.is_closing():
             self._head_bytes += len(data)  # the head is still incomplete: all of it was head
@@ -154,6 +160,13 @@ class NoDelayHTTPProtocol(HttpToolsProtocol):  # type: ignore[misc, valid-type]
         )
 
     def _refuse(self, status: int, slug: str, detail: str, **extensions: Any) -> None:
+        """Answer, end our side (FIN), drop what the client still sends for at most
+        :data:`LINGER` s, then close: closing at once with unread data would reset the
+        connection and the client might never read the answer."""
         self._disarm()
+        self._discarding = True
         self.transport.write(raw_problem(status, slug, detail, **extensions))
-        self.transport.close()
+        if self.transport.can_write_eof():
+            with contextlib.suppress(OSError, RuntimeError):
+                self.transport.write_eof()
+        self.loop.call_later(LINGER, self.transport.close)
