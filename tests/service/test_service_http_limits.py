@@ -86,3 +86,43 @@ def test_a_request_that_stalls_is_answered_408_and_closed(server, sent, setting)
     sock.sendall(sent)
     status, problem = answer(sock)  # blocks until the server gives up on the request
     assert status == 408 and setting in problem["detail"]
+
+
+#: Four steps that are never reached, 60,000 control cycles each: tens of seconds of work.
+UNREACHABLE = (
+    "(plan p (constraint a ('move next to', 'spatula', 'oven'))"
+    " (constraint b ('move under', 'spatula', 'pancake'))"
+    " (step s1 a b) (step s2 a b) (step s3 a b) (step s4 a b))"
+)
+
+
+def metrics(port: int) -> str:
+    sock = connect(port)
+    sock.sendall(b"GET /metrics HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+    data = b""
+    while chunk := sock.recv(65536):
+        data += chunk
+    sock.close()
+    return data.decode()
+
+
+def test_an_execution_whose_client_hangs_up_is_stopped(server):
+    body = json.dumps(
+        {"text": UNREACHABLE, "options": {"dt": 0.001, "step_timeout": 60.0, "rank_samples": 0}}
+    ).encode()
+    sock = connect(server)
+    sock.sendall(
+        b"POST /v1/execute HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        + f"Content-Length: {len(body)}\r\n\r\n".encode()
+        + body
+    )
+    # let it start (it would run for tens of seconds), then hang up
+    assert select.select([sock], [], [], 3.0)[0] == []  # no answer meanwhile
+    sock.close()
+    cancelled = 'symbolink_executions_total{result="cancelled"} 1.0'
+    for _ in range(200):  # bounded polling until the server has noticed and counted it
+        text = metrics(server)
+        if cancelled in text:
+            break
+        select.select([], [], [], 0.1)
+    assert cancelled in text, text[-2000:]
