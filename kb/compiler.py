@@ -31,6 +31,8 @@ from .snapshot import (
 SL = "http://symbolink.dev/ontology/symbolink.owl#"
 #: KnowRob's namespace (classes are aligned by owl:equivalentClass, KnowRob is not imported).
 KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
+#: SOMA's namespace (the ontology current KnowRob builds on; aligned, not imported).
+SOMA = "http://www.ease-crc.org/ont/SOMA.owl#"
 
 _VOCABULARY = (
     "Action",
@@ -130,6 +132,14 @@ class _Compiler:
             if isinstance(c, owlready2.ThingClass) and c is not owlready2.Thing:
                 names.add(_short(c.iri))
         return tuple(sorted(names))
+
+    def aligned(self, entity: Any, namespace: str) -> list[str]:
+        """IRIs of the classes in ``namespace`` (SOMA's, KnowRob's) ``entity`` belongs to."""
+        return sorted(
+            c.iri
+            for c in entity.INDIRECT_is_a
+            if isinstance(c, owlready2.ThingClass) and c.iri.startswith(namespace)
+        )
 
     def has_class(self, entity: Any, name: str) -> bool:
         return self.v[name] in entity.INDIRECT_is_a
@@ -248,11 +258,8 @@ class _Compiler:
                     "rotationalSymmetry' or 'hasSymmetry value noSymmetry'"
                 )
             classes = self.classes_of(thing)
-            knowrob = sorted(
-                c.iri
-                for c in thing.INDIRECT_is_a
-                if isinstance(c, owlready2.ThingClass) and c.iri.startswith(KNOWROB)
-            )
+            knowrob = self.aligned(thing, KNOWROB)
+            soma = self.aligned(thing, SOMA)
             parts: dict[str, str] = {}
             for part in sorted(thing.hasPart, key=lambda e: e.iri):
                 part_type = self.part_type(part)
@@ -269,6 +276,7 @@ class _Compiler:
                 name=name,
                 classes=classes,
                 knowrob_class=knowrob[0] if knowrob else None,
+                soma_class=soma[0] if soma else None,
                 length=values.get("length"),
                 width=values.get("width"),
                 height=values.get("height"),
@@ -448,4 +456,6 @@ def _short(iri: str) -> str:
         return iri[len(SL) :]
     if iri.startswith(KNOWROB):
         return "knowrob:" + iri[len(KNOWROB) :]
+    if iri.startswith(SOMA):
+        return "SOMA:" + iri[len(SOMA) :]
     return iri

@@ -17,7 +17,7 @@ from symbolink.core import Linkage, Mode, Relation, RuleKind, UnknownNameError
 from .names import class_type_name, normalize_name, normalize_phrase
 
 #: Bumped whenever the compiled snapshot's content or types change (invalidates the cache).
-COMPILER_VERSION = "symbolink-kb-2"
+COMPILER_VERSION = "symbolink-kb-3"
 
 
 def _readonly(mapping: Mapping) -> types.MappingProxyType:
@@ -129,8 +129,9 @@ class ObjectInfo(_FrozenMappings):
 
     ``parts`` maps a part type (``'blade'``) to the part's frame name (``'spatula.blade'``);
     ``sizes`` holds every size property the object has (``length``, ``width``, ``height``,
-    ``radius`` and any the ontology adds); ``knowrob_class`` is the IRI of the KnowRob class
-    it is aligned with.
+    ``radius`` and any the ontology adds); ``soma_class`` is the IRI of the SOMA class it is
+    aligned with (equivalent, or the closest broader one), ``knowrob_class`` that of the legacy
+    KnowRob class (None where KnowRob never had one).
     """
 
     name: str
@@ -145,6 +146,7 @@ class ObjectInfo(_FrozenMappings):
     part_of: str | None = None
     sizes: Mapping[str, float] = field(default_factory=dict)
     iri: str = ""
+    soma_class: str | None = None
 
     def __hash__(self) -> int:
         return hash((self.name, self.iri))

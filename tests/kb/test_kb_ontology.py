@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 import rdflib
@@ -12,6 +13,8 @@ from symbolink.kb.reasoner import check_with_owlapi, owlapi_command
 
 SL = rdflib.Namespace("http://symbolink.dev/ontology/symbolink.owl#")
 KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
+SOMA = "http://www.ease-crc.org/ont/SOMA.owl#"
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 
 
 # -- the file ----------------------------------------------------------------------------------
@@ -42,14 +45,61 @@ def test_every_individual_has_a_label(graph):
     assert [str(i) for i in individuals if graph.value(i, RDFS.label) is None] == []
 
 
-def test_the_file_imports_nothing_and_declares_knowrob_classes(graph):
+def _published_class_iris(name: str) -> frozenset[str]:
+    """Class IRIs extracted from SOMA's and KnowRob's published ontologies; each fixture's
+    header names the repository, commit and file (SOMA: ease-crc/soma 5d27187e, owl/SOMA*.owl;
+    KnowRob: knowrob/knowrob hydro 7de0fd80 knowrob_common/owl/knowrob.owl and kinetic 59c6f7fd
+    knowrob_household/owl/kitchen.owl)."""
+    text = (FIXTURES / "alignment" / name).read_text(encoding="utf-8")
+    return frozenset(line for line in text.splitlines() if line and not line.startswith("#"))
+
+
+def _alignments(graph) -> dict[str, set[str]]:
+    """Each symbolink class → the external IRIs it is equivalent to or a subclass of."""
+    found: dict[str, set[str]] = {}
+    for predicate in (OWL.equivalentClass, RDFS.subClassOf):
+        for s, o in graph.subject_objects(predicate):
+            if str(s).startswith(str(SL)) and str(o).startswith((KNOWROB, SOMA)):
+                found.setdefault(str(s)[len(str(SL)) :], set()).add(str(o))
+    return found
+
+
+def test_the_file_imports_nothing_and_declares_the_classes_it_aligns_with(graph):
     assert list(graph.objects(None, OWL.imports)) == []
-    aligned = {
-        str(o) for o in graph.objects(None, OWL.equivalentClass) if str(o).startswith(KNOWROB)
+    for iris in _alignments(graph).values():
+        for iri in iris:
+            assert (rdflib.URIRef(iri), RDF.type, OWL.Class) in graph
+
+
+def test_every_aligned_iri_is_a_class_of_the_published_soma_or_knowrob(graph):
+    soma, knowrob = (_published_class_iris(n) for n in ("soma_classes.txt", "knowrob_classes.txt"))
+    assert SOMA + "Spatula" in soma and KNOWROB + "Spatula" in knowrob  # the lists are real
+    assert KNOWROB + "FryingPan" not in knowrob  # no KnowRob release has it
+    aligned = {iri for iris in _alignments(graph).values() for iri in iris}
+    assert aligned, "no alignment at all"
+    assert sorted(aligned - soma - knowrob) == []
+
+
+def test_every_object_and_part_class_is_aligned_with_soma(graph):
+    """Every subclass of PhysicalObject (parts included) names a SOMA class."""
+    physical = {SL.PhysicalObject, SL.ObjectPart}
+    object_classes = {
+        str(s)[len(str(SL)) :]
+        for s, o in graph.subject_objects(RDFS.subClassOf)
+        if o in physical and s not in physical
     }
-    assert {KNOWROB + "Spatula", KNOWROB + "Pancake", KNOWROB + "PancakeMaker"} <= aligned
-    for iri in aligned:
-        assert (rdflib.URIRef(iri), RDF.type, OWL.Class) in graph
+    assert {"Spatula", "Pancake", "PancakeMaker", "Blade", "CuttingBoard"} <= object_classes
+    alignments = _alignments(graph)
+    unaligned = [c for c in object_classes if not any(i.startswith(SOMA) for i in alignments[c])]
+    assert unaligned == []
+    equivalent = {
+        str(s)[len(str(SL)) :]: str(o)
+        for s, o in graph.subject_objects(OWL.equivalentClass)
+        if str(o).startswith(SOMA)
+    }
+    assert equivalent["Spatula"] == SOMA + "Spatula"
+    assert equivalent["Blade"] == SOMA + "Blade"
+    assert equivalent["Knife"] == SOMA + "TableKnife"
 
 
 @pytest.mark.parametrize(
@@ -150,11 +200,15 @@ def test_knowrob_alignment_and_kitchen_objects(kb):
     assert kb.object("spatula").knowrob_class == KNOWROB + "Spatula"
     assert kb.object("oven").knowrob_class == KNOWROB + "PancakeMaker"
     assert kb.object("pancake").knowrob_class == KNOWROB + "Pancake"
+    assert kb.object("spatula").soma_class == SOMA + "Spatula"
+    assert kb.object("spatula.blade").soma_class == SOMA + "Blade"
+    assert kb.object("pan").soma_class == SOMA + "Pan"  # a subclass: SOMA has no frying pan
+    assert kb.object("pan").knowrob_class is None
     extra = set(kb.objects) - {"spatula", "spatula.blade", "pancake", "oven", "world"}
     assert len(extra) >= 5
     for name in extra:
         info = kb.object(name)
-        assert info.knowrob_class is not None
+        assert info.soma_class is not None
         assert info.height is not None and 0.005 <= info.height <= 0.5
         round_ = info.linkage is Linkage.CYLINDRICAL
         assert (info.radius is not None) == round_
