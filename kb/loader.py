@@ -1,8 +1,9 @@
 """``load_knowledge``: ontology file → reasoned, consistency-checked, compiled snapshot.
 
-Cold path: read the bytes, check they are RDF/XML, parse them into a private owlready2
-``World``, run HermiT once, refuse an inconsistent ontology, compile the snapshot and cache it.
-Warm path: the same bytes (sha256) and compiler version → the cached snapshot, without
+Cold path: read the file and every local file its ``owl:imports`` name (:mod:`.imports`), in
+any syntax of :mod:`.syntaxes`, parse them into a private owlready2 ``World``, run HermiT
+once, refuse an inconsistent ontology, compile the snapshot and cache it. Warm path: the same
+import closure (sha256 of every file) and compiler version → the cached snapshot, without
 importing owlready2.
 """
 
@@ -12,10 +13,10 @@ import os
 from importlib import resources
 from pathlib import Path
 
-from .cache import default_cache_dir, digest_of
+from .cache import default_cache_dir
 from .cache import read as read_cache
 from .cache import write as write_cache
-from .errors import OntologyLoadError
+from .imports import Closure, read_closure, read_file
 from .snapshot import COMPILER_VERSION, KnowledgeBase
 
 #: The ontology shipped with symbolink (in the ``symbolink.ontologies`` package).
@@ -37,43 +38,42 @@ def load_knowledge(
 
     ``cache_dir`` defaults to ``$SYMBOLINK_CACHE_DIR`` or ``~/.cache/symbolink``;
     ``use_cache=False`` neither reads nor writes it. Raises :class:`OntologyLoadError` for a
-    missing, unreadable, non-RDF/XML, truncated or non-symbolink file or knowledge that cannot
+    missing, unreadable, truncated or non-symbolink file, a syntax symbolink does not read, an
+    import it cannot resolve locally (or beyond the closure's bounds) or knowledge that cannot
     be compiled, :class:`InconsistentOntologyError` (with the reasoner's explanation) for an
     inconsistent one, :class:`ReasonerError` when Java/HermiT cannot run.
     """
     source = Path(path) if path is not None else bundled_ontology_path()
     source_text = str(source)
-    try:
-        data = source.read_bytes()
-    except FileNotFoundError:
-        raise OntologyLoadError(source_text, "no such file") from None
-    except IsADirectoryError:
-        raise OntologyLoadError(source_text, "is a directory, not an ontology file") from None
-    except OSError as error:
-        raise OntologyLoadError(source_text, f"cannot read it: {error.strerror or error}") from None
-    digest = digest_of(data)
+    closure = read_closure(source, read_file(source))
+    digest = closure.digest
     directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     if use_cache:
         cached = read_cache(directory, digest, COMPILER_VERSION)
         if cached is not None:
             return cached.with_source(source_text)
-    snapshot = compile_bytes(data, source_text, digest)
+    snapshot = compile_bytes(closure.root.data, source_text, digest, closure=closure)
     if use_cache:
         write_cache(directory, snapshot)
     return snapshot
 
 
-def compile_bytes(data: bytes, source_path: str, digest: str | None = None) -> KnowledgeBase:
-    """The cold path on bytes already read: parse, reason, check, compile (imports owlready2)."""
+def compile_bytes(
+    data: bytes, source_path: str, digest: str | None = None, *, closure: Closure | None = None
+) -> KnowledgeBase:
+    """The cold path on bytes already read (``closure``: their import closure, read from
+    ``source_path``'s folder when not given): parse, reason, check, compile (imports
+    owlready2)."""
     from . import compiler, reasoner
 
-    world, ontology_iri = reasoner.load_world(data, source_path)
+    closure = closure or read_closure(Path(source_path), data)
+    world, ontology_iri = reasoner.load_world(closure)
     try:
         reasoner.reason(world, source_path)
         return compiler.compile_world(
             world,
             source_path=source_path,
-            digest=digest or digest_of(data),
+            digest=digest or closure.digest,
             ontology_iri=ontology_iri,
         )
     finally:

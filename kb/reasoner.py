@@ -11,73 +11,40 @@ import io
 import os
 import subprocess
 import tempfile
-import xml.etree.ElementTree as ElementTree
 from collections.abc import Sequence
 from pathlib import Path
-from xml.parsers import expat
 
 import owlready2
 from owlready2 import reasoning as _reasoning
 
 from .errors import InconsistentOntologyError, OntologyLoadError, ReasonerError
-
-RDF_NS = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
-OWL_NS = "http://www.w3.org/2002/07/owl#"
+from .imports import Closure
+from .syntaxes import loadable
 
 #: Seconds allowed for one reasoner run (HermiT classifies this ontology in about one).
 REASONER_TIMEOUT = 120.0
 
 
-def check_rdfxml(data: bytes, path: str) -> None:
-    """Refuse bytes that are not a well-formed RDF/XML document without imports.
-
-    Raises :class:`OntologyLoadError` with the XML parser's line and column for text that is
-    not XML or is truncated, and for documents whose root is not ``rdf:RDF`` (Turtle and
-    OWL/XML are not read: save as RDF/XML in Protégé). ``owl:imports`` is refused because
-    resolving it would mean downloading: merge the imported ontology instead.
-    """
-    if not data.strip():
-        raise OntologyLoadError(path, "the file is empty")
-    try:
-        root = ElementTree.fromstring(data)
-    except ElementTree.ParseError as error:
-        line, column = error.position
-        reason = expat.ErrorString(error.code)  # error.msg repeats the 0-based position
-        raise OntologyLoadError(
-            path,
-            f"not well-formed RDF/XML at line {line}, column {column + 1}: {reason}"
-            " (is the file truncated, or in another syntax? save it as RDF/XML)",
-            line=line,
-            column=column + 1,
-        ) from None
-    if root.tag != f"{{{RDF_NS}}}RDF":
-        raise OntologyLoadError(
-            path,
-            f"the XML root element is {root.tag!r}, not rdf:RDF; save the ontology as RDF/XML",
-        )
-    imports = [e.get(f"{{{RDF_NS}}}resource", "?") for e in root.iter(f"{{{OWL_NS}}}imports")]
-    if imports:
-        raise OntologyLoadError(
-            path,
-            "owl:imports is not supported (it would be downloaded): "
-            + ", ".join(imports)
-            + "; merge the imported axioms into this file",
-        )
-
-
-def load_world(data: bytes, path: str) -> tuple[owlready2.World, str]:
-    """A new private world holding the ontology parsed from ``data`` (RDF/XML bytes), and the
-    ontology's IRI."""
-    check_rdfxml(data, path)
+def load_world(closure: Closure) -> tuple[owlready2.World, str]:
+    """A new private world holding every document of ``closure`` (their ``owl:imports``
+    removed: the closure already holds the imported files), and the root ontology's IRI."""
     world = owlready2.World()
-    iri = Path(path).absolute().as_uri()  # only names the ontology until its own IRI is read
-    try:
-        ontology = world.get_ontology(iri).load(fileobj=io.BytesIO(data))
-    except owlready2.OwlReadyError as error:
-        raise OntologyLoadError(path, f"owlready2 cannot parse it: {_message(error)}") from None
-    except Exception as error:  # owlready2's parser raises assorted errors on odd input
-        raise OntologyLoadError(path, f"owlready2 cannot parse it: {error}") from None
-    return world, ontology.base_iri
+    root_iri = ""
+    for document in closure.documents:
+        data, fmt = loadable(document)
+        path = str(document.path)
+        iri = document.path.absolute().as_uri()  # names it until its own IRI is read
+        try:  # owlready2's OWL/XML parser prints a traceback before it raises: not ours to show
+            with contextlib.redirect_stderr(io.StringIO()):
+                ontology = world.get_ontology(iri).load(fileobj=io.BytesIO(data), format=fmt)
+        except owlready2.OwlReadyError as error:
+            world.close()
+            raise OntologyLoadError(path, f"owlready2 cannot parse it: {_message(error)}") from None
+        except Exception as error:  # owlready2's parser raises assorted errors on odd input
+            world.close()
+            raise OntologyLoadError(path, f"owlready2 cannot parse it: {error}") from None
+        root_iri = root_iri or ontology.base_iri
+    return world, root_iri
 
 
 def reason(world: owlready2.World, path: str) -> None:

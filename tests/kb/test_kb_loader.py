@@ -132,13 +132,14 @@ def test_directory(tmp_path):
     ("content", "expected"),
     [
         (b"", "empty"),
-        (b"this is not XML at all", "not well-formed RDF/XML at line 1"),
-        (b"@prefix x: <http://x#> .\nx:a x:b x:c .\n", "not well-formed RDF/XML"),
+        (b"this is not XML at all", "not well-formed Turtle: at line 1"),
+        (b"@prefix x: <http://x#> .\nx:a x:b x:c .\n", "not a symbolink ontology"),
+        (b"<rdf:RDF xmlns:rdf='http://www.w3.org/1999/02/22-rdf-syntax-ns#'>", "RDF/XML at line"),
         (b"<?xml version='1.0'?><ontology/>", "not rdf:RDF"),
     ],
-    ids=["empty", "text", "turtle", "xml-not-rdf"],
+    ids=["empty", "text", "turtle", "truncated-xml", "xml-not-rdf"],
 )
-def test_non_rdfxml_is_refused(tmp_path, content, expected):
+def test_unusable_files_are_refused(tmp_path, content, expected):
     path = tmp_path / "bad.owl"
     path.write_bytes(content)
     with pytest.raises(OntologyLoadError, match=expected):
@@ -163,12 +164,12 @@ def test_foreign_ontology_is_not_a_symbolink_ontology(tmp_path):
     assert "Action" in info.value.reason
 
 
-def test_imports_are_refused_instead_of_downloaded(owl_copy, edit_owl):
+def test_remote_imports_are_refused_instead_of_downloaded(owl_copy, edit_owl):
     onto = URIRef("http://symbolink.dev/ontology/symbolink.owl")
     edit_owl(
         owl_copy, lambda g: g.add((onto, OWL.imports, URIRef("http://knowrob.org/kb/knowrob.owl")))
     )
-    with pytest.raises(OntologyLoadError, match="owl:imports is not supported"):
+    with pytest.raises(OntologyLoadError, match="is remote and symbolink never downloads"):
         load_knowledge(owl_copy, use_cache=False)
 
 

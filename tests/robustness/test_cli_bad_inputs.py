@@ -244,11 +244,18 @@ def test_a_truncated_ontology(tmp_path, capsys):
     assert_one_paragraph(err, str(path), "not well-formed RDF/XML at line", "truncated")
 
 
-def test_an_ontology_that_is_not_xml(tmp_path, capsys):
+def test_an_ontology_that_is_not_symbolinks(tmp_path, capsys):
     path = write(tmp_path, "notes.owl", "Prefix: : <http://example.org/>\nClass: Pancake\n")
+    code, _, err = cli(capsys, "kb", "check", "--ontology", path)  # Manchester syntax: read
+    assert code == 2
+    assert_one_paragraph(err, str(path), "not a symbolink ontology")
+
+
+def test_an_ontology_in_no_syntax(tmp_path, capsys):
+    path = write(tmp_path, "notes.owl", "these are my notes: pancake ( spatula\n")
     code, _, err = cli(capsys, "kb", "check", "--ontology", path)
     assert code == 2
-    assert_one_paragraph(err, str(path), "not well-formed RDF/XML at line 1", "RDF/XML")
+    assert_one_paragraph(err, str(path), "not well-formed Turtle: at line 1", "RDF/XML")
 
 
 def test_kb_check_on_an_inconsistent_ontology_exits_1_with_the_explanation(
