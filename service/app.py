@@ -22,6 +22,7 @@ from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from symbolink import __version__
 
+from .api_docs import install_api_docs
 from .body_guard import BodyGuard
 from .cache import AnswerCache
 from .errors import OntologyRejected
@@ -125,6 +126,8 @@ def create_app(
         version=__version__,
         description=DESCRIPTION,
         lifespan=lifespan,
+        docs_url=None,  # served offline by install_api_docs
+        redoc_url=None,  # not served: ReDoc fetches its logo from a CDN (api_docs.py)
     )
     app.state.services = services
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]
@@ -132,6 +135,7 @@ def create_app(
         app.include_router(router)
     install_problem_handlers(app)
     _document_problems(app)
+    install_api_docs(app)
 
     # Outermost last: metrics see everything, CORS wraps the guard's refusals too.
     app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)

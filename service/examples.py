@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from importlib import resources
 from typing import Any
 
-#: The paper's designator (SPEC §2), as a planner sends it.
+#: The paper's designator (push the spatula's blade under the pancake), as a planner sends it.
 PANCAKE_DESIGNATOR = """(perform (an action
   (type push)
   (object (an object-part (part-of spatula) (type blade)))
@@ -212,4 +213,46 @@ PROBLEM: dict[str, Any] = {
     "column": 34,
     "line_text": "(perform (an action (type lift))))",
     "expected": ["'('", "end of input"],
+}
+
+
+#: The bundled pancake plan (``examples/pancake.plan``): seven constraints, four steps.
+PANCAKE_PLAN = resources.files("symbolink.examples").joinpath("pancake.plan").read_text("utf-8")
+
+#: Named request examples per operation (OpenAPI ``examples``: Swagger UI offers them in a list).
+NAMED_REQUESTS: dict[str, dict[str, dict[str, Any]]] = {
+    "/v1/translate": {
+        "paper-designator": {
+            "summary": "The paper's designator: push the blade under the pancake",
+            "value": {"text": PANCAKE_DESIGNATOR},
+        },
+        "triples": {
+            "summary": "Triples (action, tool, object) grouped into two steps",
+            "value": TRANSLATE_REQUESTS[1],
+        },
+        "plan": {
+            "summary": "The pancake plan: seven constraints, four steps",
+            "value": {"text": PANCAKE_PLAN},
+        },
+        "tool-in-hand": {
+            "summary": "A one-word triple completed from the context",
+            "value": TRANSLATE_REQUESTS[2],
+        },
+    },
+    "/v1/execute": {
+        "lift": {
+            "summary": "Keep the spatula horizontal and lift it",
+            "value": EXECUTE_REQUESTS[0],
+        },
+        "plan": {
+            "summary": "The whole pancake plan, on the bundled robot and scene",
+            "value": {"text": PANCAKE_PLAN},
+        },
+    },
+    "/v1/check": {
+        "translation": {
+            "summary": "A /v1/translate answer, sent as it is",
+            "value": CHECK_REQUESTS[0],
+        },
+    },
 }

@@ -3,8 +3,8 @@
 Request models are strict: unknown fields are refused, JSON types are not coerced (``"1"`` is
 not a number, ``true`` is not ``1``, ``1`` is not ``true``; a JSON integer is a valid number),
 numbers must be finite (JSON has no NaN or Infinity; an unbounded range end is ``null``).
-Response models describe DESIGN.md's wire format for the OpenAPI document; answers are produced
-by the core types' ``to_wire()``.
+Response models describe the wire format (docs/wire-format.md) for the OpenAPI document;
+answers are produced by the core types' ``to_wire()``.
 """
 
 from __future__ import annotations
@@ -263,7 +263,9 @@ class SourceWire(_Strict):
 
 
 class ChainWire(_Strict):
-    """One constraint on a tool/object chain (SPEC Eq. 1), as in DESIGN.md's wire format."""
+    """The constraints on one tool/object chain: per axis of the virtual linkage, a position
+    range [lo, hi] (null = unbounded), a force range and a weight (0 = free), as in the
+    wire format (docs/wire-format.md)."""
 
     linkage: Literal["cylindrical", "cartesian"]
     tool: Name
@@ -320,7 +322,8 @@ class CheckStepIn(_Strict):
 
 
 class CheckRequest(_Strict):
-    """Constraint sets to check: Eq. 6 per axis, and optionally the rank test (Eq. 7)."""
+    """Constraint sets to check: on each axis the ranges of one chain must meet, and
+    optionally the rank test (chains on different objects must be independently reachable)."""
 
     model_config = ConfigDict(json_schema_extra={"examples": examples.CHECK_REQUESTS})
 
@@ -330,7 +333,8 @@ class CheckRequest(_Strict):
     )
     rank_test: bool = Field(
         default=False,
-        description="Run Eq. 7 for chains on different frames, with the bundled robot and "
+        description="Run the rank test (the stacked task Jacobians of chains on different "
+        "reference objects must have full rank) with the bundled robot and "
         "scene unless `robot`/`scene` are given (either implies the test).",
     )
     robot: Name | None = Field(default=None, description="URDF file in the robots folder.")
@@ -384,7 +388,8 @@ class IgnoredOut(_Answer):
 
 
 class TranslationOut(_Answer):
-    """DESIGN.md's wire format."""
+    """Constraint sets per step and chain, and the ignored instructions with their reasons
+    (the wire format: docs/wire-format.md)."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [examples.TRANSLATION]})
 

@@ -24,7 +24,7 @@ router = APIRouter(prefix="/v1", tags=["plans"])
     summary="Check constraint sets for conflicts",
 )
 async def check(body: CheckRequest, services: ServicesDep) -> Response:
-    """Check each step's chains (wire format, e.g. a /v1/translate answer) for Eq. 6 conflicts.
+    """Check each step's chains (wire format, e.g. a /v1/translate answer) for conflicts.
 
     Constraints on the same chain and priority conflict on an axis when both weight it and their
     position (or force) ranges do not meet; the answer lists each conflict and the merged chains.

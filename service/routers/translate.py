@@ -20,7 +20,7 @@ router = APIRouter(prefix="/v1", tags=["plans"])
     summary="Translate a plan into constraint sets",
 )
 async def translate_plan(body: TranslateRequest, request: Request, services: ServicesDep):
-    """Translate designator/plan text or triples into DESIGN.md's wire format.
+    """Translate designator/plan text or triples into constraint sets (docs/wire-format.md).
 
     Instructions that cannot be completed (unknown action, missing object) are reported in
     `ignored` with the reason; a syntax error is a 422 problem with `line`, `column` and
