@@ -14,13 +14,16 @@ def add_ontology_option(parser: argparse.ArgumentParser) -> None:
         type=Path,
         default=None,
         metavar="PATH",
-        help="OWL file (RDF/XML) to use instead of the bundled one, e.g. one edited in Protégé",
+        help="OWL file to use instead of the bundled one, e.g. one saved by Protégé (RDF/XML, "
+        "OWL/XML, Turtle, Manchester, Functional, N-Triples, N3, TriG or JSON-LD)",
     )
 
 
 def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--json", action="store_true", help="print DESIGN.md's wire format instead of tables"
+        "--json",
+        action="store_true",
+        help="print the wire format (docs/wire-format.md) instead of tables",
     )
 
 
@@ -36,8 +39,52 @@ def load_kb(args: argparse.Namespace):
     return load_knowledge(args.ontology)
 
 
+def add_strict_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 1 when an instruction is ignored (every one ignored included), "
+        "naming each with its reason",
+    )
+
+
+def strictly_failed(args: argparse.Namespace, translation) -> bool:
+    """Under ``--strict``: True (and a line on stderr) when an instruction was ignored; the
+    tables or JSON on stdout give each one's reason."""
+    if not getattr(args, "strict", False) or not translation.ignored:
+        return False
+    nothing_left = not any(step.chains for step in translation.steps)
+    print(
+        f"symbolink: --strict: {len(translation.ignored)} instruction(s) ignored"
+        + ("; nothing was translated" if nothing_left else ""),
+        file=sys.stderr,
+    )
+    return True
+
+
+def read_plan(path: Path):
+    """The plan in the file ``path``; ``-`` reads standard input (UTF-8, same size limit)."""
+    from symbolink.grammar import MAX_BYTES, GrammarError, parse_file, parse_text
+
+    if str(path) != "-":
+        return parse_file(path)
+    data = sys.stdin.buffer.read(MAX_BYTES + 1)
+    if len(data) > MAX_BYTES:
+        raise GrammarError(
+            f"input is more than {MAX_BYTES} bytes; the limit is {MAX_BYTES}", source="<stdin>"
+        )
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise GrammarError(
+            f"standard input is not valid UTF-8 (byte {error.start}); send UTF-8 text",
+            source="<stdin>",
+        ) from None
+    return parse_text(text, source="<stdin>")
+
+
 def bundled_plan() -> Path:
-    """The bundled pancake plan (SPEC §8), installed with the package."""
+    """The bundled pancake plan (``examples/pancake.plan``), installed with the package."""
     from importlib import resources
 
     return Path(str(resources.files("symbolink.examples").joinpath("pancake.plan")))
@@ -65,9 +112,8 @@ def load_robot_and_scene(args: argparse.Namespace):
 
 
 def translate_file(path: Path, args: argparse.Namespace):
-    """Parse ``path`` and translate it with the knowledge base named by ``--ontology``."""
-    from symbolink.grammar import parse_file
+    """Parse ``path`` (``-``: stdin) and translate it with the knowledge base named by
+    ``--ontology``."""
     from symbolink.kb import translate_plan
 
-    plan = parse_file(path)
-    return translate_plan(plan, load_kb(args))
+    return translate_plan(read_plan(path), load_kb(args))

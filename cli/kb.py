@@ -30,10 +30,15 @@ def register(subparsers) -> None:
 
 def run_check(args: argparse.Namespace) -> int:
     from symbolink.kb import InconsistentOntologyError, load_knowledge
+    from symbolink.kb.loader import cached_knowledge
 
     started = time.perf_counter()
+    kb = None if args.no_cache else cached_knowledge(args.ontology)
+    reasoned = "cache"
     try:
-        kb = load_knowledge(args.ontology, use_cache=not args.no_cache)
+        if kb is None:
+            kb = load_knowledge(args.ontology, use_cache=not args.no_cache)
+            reasoned = "hermit"
     except InconsistentOntologyError as error:
         if args.json:
             print_json({"consistent": False, "error": str(error), **_jsonable(error)})
@@ -46,12 +51,23 @@ def run_check(args: argparse.Namespace) -> int:
     stats = kb.stats()
     if args.json:
         print_json(
-            {"consistent": True, "source": str(kb.source_path), "digest": kb.digest, **stats}
+            {
+                "consistent": True,
+                "reasoned": reasoned,
+                "source": str(kb.source_path),
+                "digest": kb.digest,
+                **stats,
+            }
         )
         return 0
     print(f"{'ontology':<14} {kb.source_path}")
     print(f"{'digest':<14} {kb.digest[:16]}")
-    print(f"{'consistent':<14} yes (HermiT), loaded in {elapsed:.2f} s")
+    how = (
+        "HermiT ran now"
+        if reasoned == "hermit"
+        else "from the snapshot cache: HermiT found it consistent when the entry was made"
+    )
+    print(f"{'consistent':<14} yes ({how}), loaded in {elapsed:.2f} s")
     for key, value in stats.items():
         print(f"{key:<14} {value}")
     return 0

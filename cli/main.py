@@ -12,6 +12,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from symbolink import __version__
 from symbolink.core import SymbolinkError
 
 #: Subcommand modules under ``symbolink.cli``; each defines ``register(subparsers)`` which adds
@@ -28,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="symbolink",
         description="Turn symbolic action designators into constraint sets and execute them.",
     )
+    parser.add_argument("--version", action="version", version=f"symbolink {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:
         importlib.import_module(f"symbolink.cli.{name}").register(subparsers)

@@ -10,9 +10,11 @@ from pathlib import Path
 from .common import (
     add_execution_options,
     add_json_option,
+    add_strict_option,
     bundled_plan,
     load_robot_and_scene,
     print_json,
+    strictly_failed,
     translate_file,
 )
 from .main import EXIT_FAILED, EXIT_OK
@@ -28,10 +30,15 @@ def register(subparsers) -> None:
         "input.",
     )
     parser.add_argument(
-        "plan", type=Path, nargs="?", default=None, help="plan file (default: the pancake plan)"
+        "plan",
+        type=Path,
+        nargs="?",
+        default=None,
+        help="plan file (default: the pancake plan; - = stdin)",
     )
     add_execution_options(parser)
     add_json_option(parser)
+    add_strict_option(parser)
     parser.add_argument(
         "--plot", type=Path, default=None, metavar="FILE.png", help="draw every axis over time"
     )
@@ -49,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
     from symbolink.controller import ExecutionOptions, execute
 
     translation = translate_file(args.plan or bundled_plan(), args)
+    if strictly_failed(args, translation):
+        return EXIT_FAILED
     robot, scene = load_robot_and_scene(args)
     options = ExecutionOptions(step_timeout=args.timeout, record_every=0.02 if args.plot else None)
     report = execute(translation.steps, robot, scene, options)
@@ -61,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         wire["ignored"] = [i.to_wire() for i in translation.ignored]
         print_json(wire)
     else:
-        sys.stdout.write(format_report(report, translation))
+        sys.stdout.write(format_report(report, translation, options))
         if args.plot:
             print(f"plot: {args.plot}")
     return EXIT_OK if report.reached else EXIT_FAILED
@@ -74,8 +83,25 @@ def _value(axis: str, value: float) -> str:
     return f"{value:+.4f} {unit}" if math.isfinite(value) else "nan"
 
 
-def format_report(report, translation) -> str:
-    lines = [f"robot {report.robot}, scene {report.scene}, dt {report.dt} s"]
+def _tolerance(axis: str, options) -> str:
+    """The completion tolerance an axis is judged with: ``ok`` means value in range ± it."""
+    from symbolink.core import LINEAR_AXES
+
+    if axis in LINEAR_AXES:
+        return f"± {options.linear_tolerance:g} m"
+    return f"± {options.angular_tolerance:g} rad"
+
+
+def format_report(report, translation, options=None) -> str:
+    from symbolink.controller import ExecutionOptions
+
+    options = options or ExecutionOptions()
+    lines = [
+        f"robot {report.robot}, scene {report.scene}, dt {report.dt} s",
+        f"an axis is ok when its value is in its range ± the completion tolerance "
+        f"({options.linear_tolerance:g} m, {options.angular_tolerance:g} rad, "
+        f"force {options.force_tolerance:g} N)",
+    ]
     for step in report.steps:
         status = "reached" if step.reached else f"NOT reached ({step.reason.value})"
         lines.append(f"step {step.name}: {status} after {step.time:.2f} s")
@@ -83,9 +109,15 @@ def format_report(report, translation) -> str:
             lines.append(f"  {chain.tool} -> {chain.object} [{chain.linkage}]")
             for axis in chain.axes:
                 mark = "ok" if axis.satisfied else "OUT"
-                text = f"    {axis.axis:<9} {_value(axis.axis, axis.value):>14}  in {axis.range}"
+                text = (
+                    f"    {axis.axis:<9} {_value(axis.axis, axis.value):>14}  in {axis.range} "
+                    f"{_tolerance(axis.axis, options)}"
+                )
                 if axis.force_range is not None:
-                    text += f"  force {axis.force:+.2f} in {axis.force_range}"
+                    text += (
+                        f"  force {axis.force:+.2f} in {axis.force_range} "
+                        f"± {options.force_tolerance:g} N"
+                    )
                 lines.append(f"{text}  {mark}")
         for conflict in step.conflicts:
             lines.append(f"  conflict: {conflict}")

@@ -6,7 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import add_json_option, add_ontology_option, load_kb, print_json
+from .common import (
+    add_json_option,
+    add_ontology_option,
+    add_strict_option,
+    print_json,
+    strictly_failed,
+    translate_file,
+)
 from .tables import format_translation
 
 
@@ -16,25 +23,23 @@ def register(subparsers) -> None:
         help="translate a designator/plan file into constraint sets",
         description="Read CRAM designators, triples or a plan and print the constraint set of "
         "every step (per chain: axes, ranges, weights and the constraints behind them). "
-        "Exit 0 on success, 1 when a step is incompatible, 2 on bad input.",
+        "Exit 0 on success, 1 when a step is incompatible (or, with --strict, an instruction "
+        "is ignored), 2 on bad input.",
     )
     parser.add_argument(
-        "file", type=Path, help="designator or plan file (e.g. examples/pancake.plan)"
+        "file", type=Path, help="designator or plan file (e.g. examples/pancake.plan; - = stdin)"
     )
     add_json_option(parser)
+    add_strict_option(parser)
     add_ontology_option(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from symbolink.grammar import parse_file
-    from symbolink.kb import translate_plan
-
-    plan = parse_file(args.file)
-    kb = load_kb(args)
-    translation = translate_plan(plan, kb)
+    translation = translate_file(args.file, args)
     if args.json:
         print_json(translation.to_wire())
     else:
         sys.stdout.write(format_translation(translation))
-    return 0 if translation.compatible else 1
+    failed = strictly_failed(args, translation)
+    return 0 if translation.compatible and not failed else 1

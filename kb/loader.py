@@ -58,6 +58,18 @@ def load_knowledge(
     return snapshot
 
 
+def cached_knowledge(
+    path: str | os.PathLike[str] | None = None, *, cache_dir: str | os.PathLike[str] | None = None
+) -> KnowledgeBase | None:
+    """The cached snapshot of the ontology ``path`` (None: the bundled one) and its imports
+    as they are on disk now, or None when the cache has none (no reasoner runs)."""
+    source = Path(path) if path is not None else bundled_ontology_path()
+    digest = read_closure(source, read_file(source)).digest
+    directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    cached = read_cache(directory, digest, COMPILER_VERSION)
+    return cached.with_source(str(source)) if cached is not None else None
+
+
 def compile_bytes(
     data: bytes, source_path: str, digest: str | None = None, *, closure: Closure | None = None
 ) -> KnowledgeBase:
