@@ -63,9 +63,12 @@ def run(args: argparse.Namespace) -> int:
     robot, scene = load_robot_and_scene(args)
     bar = None
     if not args.no_progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=config.trials, unit="trial", file=sys.stderr, leave=False)
+        try:  # an optional dependency (symbolink[plots]): without it, no progress bar
+            from tqdm import tqdm
+        except ImportError:
+            tqdm = None
+        if tqdm is not None:
+            bar = tqdm(total=config.trials, unit="trial", file=sys.stderr, leave=False)
 
     def progress(done: int, total: int) -> None:
         if bar is not None:

@@ -12,9 +12,17 @@ import numpy as np
 from symbolink.controller.joint_limits import joint_limit_velocity
 from symbolink.controller.range_control import range_velocity, range_weight
 
+from .protocol import EvaluationError
+
 
 def _pyplot():
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise EvaluationError(
+            "drawing figures needs matplotlib, an optional dependency of symbolink: "
+            "pip install 'symbolink[plots]'"
+        ) from None
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
