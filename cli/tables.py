@@ -1,4 +1,9 @@
-"""Readable text tables of translations, for people at a terminal."""
+"""Readable text tables of translations, for people at a terminal.
+
+Plain, fixed-width text rather than ``rich`` tables: the output is the same on a terminal, in a
+pipe, in CI logs and in the docs (rich wraps to the terminal width and adds box drawing and
+colour codes), tests match it line by line, and a dependency fewer.
+"""
 
 from __future__ import annotations
 

@@ -15,18 +15,24 @@ import pickle
 import tempfile
 from pathlib import Path
 
+import platformdirs
+
 from .snapshot import KnowledgeBase
 
 log = logging.getLogger(__name__)
 
-#: Environment variable naming the cache directory (default ``~/.cache/symbolink``).
+#: Environment variable naming the cache directory (default: the platform's user cache folder).
 CACHE_ENV = "SYMBOLINK_CACHE_DIR"
 
 
 def default_cache_dir() -> Path:
-    """``$SYMBOLINK_CACHE_DIR``, else ``~/.cache/symbolink``."""
+    """``$SYMBOLINK_CACHE_DIR``, else the platform's user cache folder for symbolink
+    (platformdirs: ``$XDG_CACHE_HOME/symbolink`` or ``~/.cache/symbolink`` on Linux,
+    ``~/Library/Caches/symbolink`` on macOS, ``%LOCALAPPDATA%\\symbolink\\Cache`` on Windows)."""
     configured = os.environ.get(CACHE_ENV)
-    return Path(configured).expanduser() if configured else Path.home() / ".cache" / "symbolink"
+    if configured:
+        return Path(configured).expanduser()
+    return Path(platformdirs.user_cache_dir("symbolink", appauthor=False))
 
 
 def digest_of(data: bytes) -> str:

@@ -36,7 +36,8 @@ def load_knowledge(
 ) -> KnowledgeBase:
     """Load, reason on and compile an ontology (None: the bundled one).
 
-    ``cache_dir`` defaults to ``$SYMBOLINK_CACHE_DIR`` or ``~/.cache/symbolink``;
+    ``cache_dir`` defaults to ``$SYMBOLINK_CACHE_DIR`` or the user cache folder
+    (``~/.cache/symbolink`` on Linux);
     ``use_cache=False`` neither reads nor writes it. Raises :class:`OntologyLoadError` for a
     missing, unreadable, truncated or non-symbolink file, a syntax symbolink does not read, an
     import it cannot resolve locally (or beyond the closure's bounds) or knowledge that cannot

@@ -3,6 +3,10 @@
 Translation is a pure function of the knowledge-base snapshot and the request body, so the
 encoded answer of an identical body can be served again as long as the same snapshot serves.
 The digest in the key makes a reload invalidate every entry at once (old entries age out).
+
+Why not ``cachetools.LRUCache``: it bounds one measure (entries, or a ``getsizeof`` cost), and
+this cache must hold both an entry count and a byte budget; it is not thread-safe either, so
+the lock would stay. The LRU itself is ``OrderedDict.move_to_end`` / ``popitem``.
 """
 
 from __future__ import annotations
