@@ -103,9 +103,11 @@ def test_a_local_import_is_resolved(how, kb, graph, tmp_path):
         )
     closure = read_closure(main)
     assert [p.name for p in closure.paths] == ["main.owl", "sizes.ttl"]
-    loaded = load_knowledge(main, use_cache=False)
-    assert loaded.object("pancake").height == kb.object("pancake").height
-    assert answers(loaded) == answers(kb)
+    assert closure.paths[1] == sizes.absolute()
+    if how == "catalog":  # one full load (HermiT) suffices: the closure is what differs
+        loaded = load_knowledge(main, use_cache=False)
+        assert loaded.object("pancake").height == kb.object("pancake").height
+        assert answers(loaded) == answers(kb)
 
 
 def test_without_its_import_the_sizes_are_missing(graph, tmp_path):

@@ -31,11 +31,10 @@ def _wait_for(condition, timeout: float = 60.0) -> bool:
     return False
 
 
-@pytest.mark.parametrize(
-    ("fmt", "name"), [("turtle", "kb.ttl"), ("owx", "kb.owl"), ("ofn", "kb.ofn")]
-)
+@pytest.mark.parametrize(("fmt", "name"), [("owx", "kb.owl"), ("ofn", "kb.ofn")])
 def test_reload_reads_the_other_syntaxes(make_client, tmp_path, fmt, name):
-    """One syntax per reader: rdflib (Turtle), owlready2 (OWL/XML), horned-owl (Functional)."""
+    """OWL/XML (owlready2) and Functional (horned-owl); tests/kb/test_kb_syntaxes.py loads
+    every syntax, and the watch test below reloads Turtle that imports N-Triples."""
     graph = bundled_graph()
     graph.add(PHRASE)
     rdfxml = tmp_path / "edited.owl"
