@@ -487,7 +487,8 @@ class ActionOut(_Answer):
 class ObjectOut(_Answer):
     name: str
     classes: list[str]
-    knowrob_class: str | None
+    soma_class: str | None = Field(description="The SOMA class it is aligned with (IRI).")
+    knowrob_class: str | None = Field(description="The legacy KnowRob class, where one exists.")
     linkage: Literal["cylindrical", "cartesian"]
     sizes: dict[str, float] = Field(description="[m]: length, width, height, radius, ...")
     parts: dict[str, str]

@@ -59,6 +59,7 @@ def objects_wire(kb: Any) -> list[dict[str, Any]]:
         {
             "name": o.name,
             "classes": list(o.classes),
+            "soma_class": o.soma_class,
             "knowrob_class": o.knowrob_class,
             "linkage": o.linkage.value,
             "sizes": dict(o.sizes)

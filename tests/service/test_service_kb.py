@@ -52,6 +52,7 @@ def test_objects_have_sizes_linkage_and_parts(client):
     assert objects["pancake"]["sizes"]["radius"] > 0
     assert spatula["linkage"] == "cartesian"
     assert spatula["knowrob_class"].startswith("http://knowrob.org/")
+    assert spatula["soma_class"] == "http://www.ease-crc.org/ont/SOMA.owl#Spatula"
     for obj in objects.values():
         assert all(v > 0 for v in obj["sizes"].values()), obj
 
