@@ -4,15 +4,32 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: serve translate test lint format bench figures evaluate clean
+.PHONY: serve translate test lint format bench figures evaluate clean studio studio-figure
+
+# The studio page (docs/studio.md): built from studio/ with npm into service/studio_static/,
+# which ships in the wheel. Rebuilt when a source is newer than the bundle; `npm ci` runs when
+# the lockfile is newer than the installed node_modules.
+STUDIO_BUNDLE := service/studio_static/studio.js
+STUDIO_SOURCES := $(wildcard studio/src/*.js studio/src/examples/*) studio/index.html \
+	studio/studio.css studio/build.mjs studio/package.json $(wildcard examples/*.plan) \
+	$(wildcard controller/scenes/*.json)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+studio/node_modules/.package-lock.json: studio/package-lock.json
+	cd studio && npm ci --no-audit --no-fund
+
+$(STUDIO_BUNDLE): studio/node_modules/.package-lock.json $(STUDIO_SOURCES)
+	cd studio && npm run build
+
+## Build the studio page (npm ci && npm run build in studio/) when missing or out of date.
+studio: $(STUDIO_BUNDLE)
+
 ## The README's first command: the planning service on 127.0.0.1:8000, bundled ontology and robot.
-serve: $(STAMP)
+serve: $(STAMP) studio
 	$(BIN)/symbolink serve
 
 ## Translate the bundled pancake plan into constraint sets (tables per step and chain).
@@ -20,7 +37,7 @@ translate: $(STAMP)
 	$(BIN)/symbolink translate examples/pancake.plan
 
 ## The whole test suite, lint and architecture contracts included.
-test: $(STAMP)
+test: $(STAMP) studio
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/lint-imports
@@ -56,6 +73,14 @@ figures: $(STAMP)
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt
+	$(MAKE) studio-figure
+
+## docs/figures/studio.png: the browser tests' screenshot of the replay (needs /usr/bin/chromium).
+studio-figure: $(STAMP) studio
+	rm -rf build/studio-screenshots
+	SYMBOLINK_SCREENSHOT_DIR=build/studio-screenshots $(BIN)/python -m pytest -q tests/studio -p no:cacheprovider
+	test -f build/studio-screenshots/studio.png  # the browser tests ran (not skipped)
+	cp build/studio-screenshots/studio.png docs/figures/studio.png
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache studio/node_modules service/studio_static

@@ -29,6 +29,7 @@ from .metrics import Metrics, MetricsMiddleware
 from .models import problem_schema
 from .problems import install_problem_handlers
 from .routers import check, execute, health, kb, problems, translate
+from .routers.viewers import VIEWER_ROUTERS
 from .runtime import Runtime
 from .services import Services
 from .settings import Settings, get_settings
@@ -128,6 +129,7 @@ def create_app(
     )
     app.state.services = services
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]
+    routers += VIEWER_ROUTERS
     for router in routers:
         app.include_router(router)
     install_problem_handlers(app)

@@ -1,0 +1,102 @@
+"""``POST /v1/instances``: allowed tool poses of a step, with and without one constraint.
+
+The paper's figures 5 and 6 as data: random tool poses are projected into the step's allowed
+set by :func:`symbolink.evaluation.instances.sample_instances` (the controller's own law on a
+free-floating tool). Read-only; runs in the bounded execution pool.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import anyio
+from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
+from symbolink.core import ConstraintError, UnknownNameError
+
+from ..models import problem_responses
+from ..pipeline import encode
+from ..scene_view import pose_wire, tool_shapes, visual_model
+from ..services import ServicesDep
+from ..view_models import InstancesOut, InstancesRequest
+
+router = APIRouter(prefix="/v1", tags=["plans"])
+
+
+def _groups(body: InstancesRequest, kb: Any, max_depth: int) -> list[tuple[str, Any, list[str]]]:
+    """(label, constraint set, constraint names) of the step, and of the step without one."""
+    from symbolink.grammar import parse_text
+    from symbolink.kb import Context, translate_plan
+
+    plan = body.to_plan(parse_text, max_depth=max_depth)
+    tool = body.tool_in_hand()
+    context = Context(tool_in_hand=tool) if tool is not None else None
+    names = [s.name for s in plan.steps]
+    if body.step not in names:
+        raise UnknownNameError("step", body.step, names)
+    step = plan.steps[names.index(body.step)]
+    members = [i.name or i.text for i in step.instructions]
+    variants = [(body.step, step.instructions)]
+    if body.without is not None:
+        if body.without not in members:
+            raise UnknownNameError(f"constraint of step {body.step!r}", body.without, members)
+        kept = tuple(i for i in step.instructions if (i.name or i.text) != body.without)
+        variants.append((f"{body.step} without {body.without}", kept))
+    groups = []
+    for label, instructions in variants:
+        reduced = dataclasses.replace(
+            plan, steps=(dataclasses.replace(step, instructions=instructions),)
+        )
+        constraint_set = translate_plan(reduced, kb, context).steps[0]
+        if not constraint_set.chains:
+            raise ConstraintError(
+                f"{label}: no constraint of this step could be translated, so no pose is "
+                "constrained; translate the plan to see why"
+            )
+        groups.append((label, constraint_set, [i.name or i.text for i in instructions]))
+    return groups
+
+
+@router.post(
+    "/instances",
+    response_model=InstancesOut,
+    responses=problem_responses(400, 413, 415, 422, 503),
+    summary="Sample allowed tool poses of a step (figures 5 and 6)",
+)
+async def instances(body: InstancesRequest, services: ServicesDep) -> Response:
+    """Up to `n` tool poses that satisfy every chain of `step` (bundled scene and robot), and,
+    with `without`, as many for the same step without that constraint: what the constraint
+    rules out. Deterministic in `seed`. Nothing is stored or changed."""
+    from symbolink.evaluation.instances import sample_instances
+
+    kb = services.state.require()
+    groups = await run_in_threadpool(_groups, body, kb, services.settings.max_plan_depth)
+    runtime = services.runtime
+
+    def run() -> dict[str, Any]:
+        robot = runtime.robot(None)
+        scene = runtime.scene(None)
+        tool = groups[0][1].chains[0].tool
+        frame = scene.robot_frame(tool)
+        answer_groups = []
+        for label, constraint_set, members in groups:
+            found = sample_instances(constraint_set, scene, body.n, body.seed)
+            answer_groups.append(
+                {
+                    "label": label,
+                    "constraints": members,
+                    "poses": [pose_wire(i.rotation, i.position) for i in found],
+                    "tries": 4 * body.n,
+                }
+            )
+        return {
+            "step": body.step,
+            "tool": tool,
+            "tool_frame": frame,
+            "tool_shapes": tool_shapes(robot, visual_model(robot), frame),
+            "groups": answer_groups,
+        }
+
+    answer = await anyio.to_thread.run_sync(run, limiter=services.execution_limiter())
+    return Response(encode(answer), media_type="application/json")

@@ -1,0 +1,38 @@
+"""``GET /v1/kb/axes``: the virtual-linkage axes as the serving ontology describes them.
+
+Read by the studio page to say which sizes made a ``<``/``>`` bound (an axis' ``extent``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Request, Response
+
+from ..services import ServicesDep
+from ..view_models import AxisOut
+from .kb import LISTING_RESPONSES, _cached_listing
+
+router = APIRouter(prefix="/v1/kb", tags=["knowledge base"])
+
+
+def axes_wire(kb: Any) -> list[dict[str, Any]]:
+    return [
+        {
+            "name": a.name,
+            "index": a.index,
+            "unit": a.unit,
+            "linkages": [linkage.value for linkage in a.linkages],
+            "extent": a.extent,
+            "counterparts": list(a.counterparts),
+            "classes": list(a.classes),
+        }
+        for a in sorted(kb.axes.values(), key=lambda a: (a.index, a.name))
+    ]
+
+
+@router.get("/axes", response_model=list[AxisOut], responses=LISTING_RESPONSES)
+async def axes(request: Request, services: ServicesDep) -> Response:
+    """Each axis: index in the chain, unit, linkages, the size property (`extent`) that `<` and
+    `>` rules add on it, its counterparts on other linkages, its ontology classes."""
+    return _cached_listing(request, services, "kb/axes", axes_wire)
