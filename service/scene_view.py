@@ -54,6 +54,19 @@ _VISUALS_LOCK = threading.Lock()
 _MAX_VISUALS = 8
 
 
+def _read_visuals(robot: RobotModel, path: Path) -> pin.GeometryModel:
+    from symbolink.controller import RobotModelError
+
+    try:
+        return pin.buildGeomFromUrdf(robot.model, str(path), pin.GeometryType.VISUAL)
+    except (RuntimeError, ValueError, OSError) as error:  # Pinocchio's message names paths
+        raise RobotModelError(
+            f"the <visual> elements of robot {robot.name!r} cannot be read "
+            f"({type(error).__name__}); a viewer needs primitive shapes or meshes it can find",
+            robot=robot.name,
+        ) from None
+
+
 def visual_model(robot: RobotModel) -> pin.GeometryModel:
     """The URDF ``<visual>`` shapes of ``robot`` (its ``source`` is the URDF file), cached."""
     path = Path(robot.source)
@@ -61,7 +74,7 @@ def visual_model(robot: RobotModel) -> pin.GeometryModel:
     with _VISUALS_LOCK:
         geometry = _VISUALS.get(key)
         if geometry is None:
-            geometry = pin.buildGeomFromUrdf(robot.model, str(path), pin.GeometryType.VISUAL)
+            geometry = _read_visuals(robot, path)
             if len(_VISUALS) >= _MAX_VISUALS:
                 _VISUALS.pop(next(iter(_VISUALS)))
             _VISUALS[key] = geometry

@@ -28,10 +28,13 @@ PLAN = resources.files("symbolink.examples").joinpath("pancake.plan").read_text(
 
 
 @pytest.fixture(scope="module")
-def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
-    cache = tmp_path_factory.mktemp("studio-kb-cache")
-    app = create_app(Settings(cache_dir=cache), knowledge=load_knowledge(cache_dir=cache))
-    with TestClient(app) as test_client:
+def knowledge(tmp_path_factory: pytest.TempPathFactory):
+    return load_knowledge(cache_dir=tmp_path_factory.mktemp("studio-kb-cache"))
+
+
+@pytest.fixture(scope="module")
+def client(knowledge) -> Iterator[TestClient]:
+    with TestClient(create_app(Settings(), knowledge=knowledge)) as test_client:
         yield test_client
 
 
@@ -257,3 +260,21 @@ def test_the_new_endpoints_are_documented_and_token_free(client):
         operation = document["paths"][path][method]
         assert operation.get("summary") or operation.get("description")
         assert "security" not in operation  # no token
+
+
+def test_a_robot_whose_visuals_cannot_be_read_is_a_422_without_server_paths(tmp_path, knowledge):
+    """A URDF in the robots folder with a mesh that is nowhere: a clear 422, no 500, no path."""
+    bundled = Path(str(resources.files("symbolink.controller.robots") / "lwr4_spatula.urdf"))
+    text = bundled.read_text().replace(
+        '<geometry><cylinder radius="0.07" length="0.11"/></geometry>',
+        '<geometry><mesh filename="package://nowhere/base.stl"/></geometry>',
+        1,
+    )
+    assert "nowhere" in text
+    (tmp_path / "meshy.urdf").write_text(text)
+    app = create_app(Settings(robots_dir=tmp_path), knowledge=knowledge)
+    with TestClient(app, raise_server_exceptions=False) as client:
+        answer = client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "robot": "meshy.urdf"})
+    body = _problem(answer, 422)
+    assert "<visual> elements" in body["detail"]
+    assert str(tmp_path) not in answer.text
