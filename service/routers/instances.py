@@ -17,7 +17,6 @@ from symbolink.core import ConstraintError, UnknownNameError
 
 from ..models import problem_responses
 from ..pipeline import encode
-from ..scene_view import pose_wire, tool_shapes, visual_model
 from ..services import ServicesDep
 from ..view_models import InstancesOut, InstancesRequest
 
@@ -69,6 +68,8 @@ async def instances(body: InstancesRequest, services: ServicesDep) -> Response:
     with `without`, as many for the same step without that constraint: what the constraint
     rules out. Deterministic in `seed`. Nothing is stored or changed."""
     from symbolink.evaluation.instances import sample_instances
+
+    from ..scene_view import pose_wire, tool_shapes, visual_model  # Pinocchio: not at import
 
     kb = services.state.require()
     groups = await run_in_threadpool(_groups, body, kb, services.settings.max_plan_depth)

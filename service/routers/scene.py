@@ -13,7 +13,6 @@ from starlette.concurrency import run_in_threadpool
 
 from ..models import problem_responses
 from ..pipeline import encode
-from ..scene_view import scene_view
 from ..services import Services, ServicesDep
 from ..view_models import ScenePosesRequest, SceneViewOut
 
@@ -21,6 +20,8 @@ router = APIRouter(prefix="/v1/scene", tags=["scene"])
 
 
 def _view(services: Services, robot: str | None, scene: dict | None, q: Any) -> bytes:
+    from ..scene_view import scene_view  # Pinocchio: not at import time
+
     model = services.runtime.robot(robot)
     world = services.runtime.scene(scene)
     return encode(scene_view(model, world, q))

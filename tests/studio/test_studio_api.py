@@ -278,3 +278,19 @@ def test_a_robot_whose_visuals_cannot_be_read_is_a_422_without_server_paths(tmp_
     body = _problem(answer, 422)
     assert "<visual> elements" in body["detail"]
     assert str(tmp_path) not in answer.text
+
+
+def test_building_the_app_loads_no_pinocchio():
+    """The viewing routers import Pinocchio on first use, not when the app is built."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from symbolink.service.app import create_app; create_app(); "
+        "print('pinocchio' in sys.modules)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"
