@@ -36,7 +36,11 @@ export async function controllerModes() {
   const mode = options.mode ?? options.controller;
   if (!mode) return { field: null, values: [] };
   const field = options.mode ? "mode" : "controller";
-  const variants = [mode, ...(mode.anyOf ?? []), ...(mode.oneOf ?? [])];
+  const resolve = (schema) => {
+    const ref = schema?.$ref?.match(/^#\/components\/schemas\/(.+)$/);
+    return ref ? document.components.schemas[ref[1]] ?? {} : schema ?? {};
+  };
+  const variants = [mode, ...(mode.anyOf ?? []), ...(mode.oneOf ?? []), ...(mode.allOf ?? [])].map(resolve);
   const values = variants.flatMap((v) => v.enum ?? (v.const !== undefined ? [v.const] : []));
   return { field, values: [...new Set(values)], default: mode.default ?? null };
 }

@@ -96,7 +96,11 @@ async function execute() {
     view3d.setView(view);
     view3d.setTrail(view.poses);
     const units = (axis) => knowledge.axes.get(axis)?.unit ?? "";
-    timeline.setRun({ ...frames, rows: rowsOf(answer.report, frames, axisOrder, units), events: eventsOf(answer.report, frames) });
+    const events = eventsOf(answer.report, frames);
+    const rows = rowsOf(answer.report, frames, axisOrder, units);
+    timeline.setRun({ ...frames, rows, events });
+    $("watch").dataset.events = String(events.length);
+    $("timeline").dataset.rows = rows.map((r) => r.label).join("|");
     replay.load(frames, view.poses);
     $("measures").innerHTML = measuresHtml(answer.report);
     const reached = frames.steps.filter((s) => s.reached).length;

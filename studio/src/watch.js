@@ -51,29 +51,34 @@ export function rowsOf(report, frames, axisOrder, units) {
   return [...rows.values()];
 }
 
+/** Monitoring events and (when reported) penetrations on the run's clock. */
 export function eventsOf(report, frames) {
-  return report.steps.flatMap((step, i) => (step.events ?? []).map((e) => ({
-    ...e, time: frames.steps[i].start + (e.time ?? 0), step: step.name,
-  })));
+  return report.steps.flatMap((step, i) => [
+    ...(step.events ?? []).map((e) => ({ ...e, time: frames.steps[i].start + (e.time ?? 0), step: step.name })),
+    ...(Array.isArray(step.penetrations) ? step.penetrations : []).map((p) => ({
+      kind: "violation", time: frames.steps[i].start + (p.time ?? 0), step: step.name,
+      message: `penetration ${[].concat(p.pair ?? []).join(" in ")} by ${num(p.depth)} m`,
+    })),
+  ]);
 }
 
-/** Distances and penetrations per step, when the execution report has them (any shape). */
+/** Distances and penetrations per step, when the execution report has them (issue 9's
+ *  `min_distances: [{pair, kind, distance, safety_distance}]`, `penetrations: [{pair, depth,
+ *  time}]`); a report without them gives "". Unknown shapes are shown as they come. */
 export function measuresHtml(report) {
-  const describe = (value) => {
-    if (value === null || value === undefined) return "–";
-    if (typeof value === "number") return `${num(value)} m`;
-    if (Array.isArray(value)) return value.map(describe).join(", ") || "none";
-    if (typeof value === "object") {
-      const pair = value.pair ?? value.bodies ?? value.objects;
-      const amount = value.distance ?? value.depth ?? value.penetration ?? value.value;
-      if (pair !== undefined && amount !== undefined) return `${[].concat(pair).join("–")}: ${describe(amount)}`;
-      return Object.entries(value).map(([k, v]) => `${k}: ${describe(v)}`).join(", ");
-    }
-    return esc(value);
-  };
-  const lines = report.steps.flatMap((step) => ["min_distances", "penetrations"]
-    .filter((key) => step[key] !== undefined)
-    .map((key) => `<div><b>${esc(step.name)}</b> ${key.replace("_", " ")}: ${esc(describe(step[key]))}</div>`));
+  const pair = (item) => esc([].concat(item.pair ?? item.bodies ?? "?").join(" – "));
+  const lines = [];
+  for (const step of report.steps) {
+    const distances = Array.isArray(step.min_distances) ? step.min_distances : [];
+    const penetrations = Array.isArray(step.penetrations) ? step.penetrations : [];
+    if (!("min_distances" in step) && !("penetrations" in step)) continue;
+    const closest = [...distances].filter((d) => typeof d.distance === "number")
+      .sort((a, b) => a.distance - b.distance).slice(0, 3)
+      .map((d) => `${pair(d)} ${num(d.distance)} m`).join(", ");
+    const inside = penetrations.map((p) => `<span class="bad">${pair(p)} by ${num(p.depth)} m at ${num(p.time)} s</span>`).join(", ");
+    lines.push(`<div data-measures="${esc(step.name)}"><b>${esc(step.name)}</b> · closest: ${closest || "none checked"}
+      · penetrations: ${inside || "none"}</div>`);
+  }
   return lines.join("");
 }
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import fnmatch
+import json
 import tomllib
 import warnings
 from collections.abc import Iterator
@@ -87,8 +88,6 @@ def test_the_built_page_ships_in_the_wheel():
 
 
 def test_the_studio_build_is_pinned_and_locked():
-    import json
-
     package = json.loads((ROOT / "studio" / "package.json").read_text())
     lock = json.loads((ROOT / "studio" / "package-lock.json").read_text())
     for group in ("dependencies", "devDependencies"):
@@ -294,3 +293,22 @@ def test_building_the_app_loads_no_pinocchio():
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "False"
+
+
+def test_an_inline_scene_places_its_objects(client):
+    scene = json.loads(
+        (resources.files("symbolink.controller.scenes") / "pancake.json").read_text()
+    )
+    scene["objects"]["oven"]["position"] = [0.7, -0.25, 0.8]
+    answer = client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "scene": scene})
+    assert answer.status_code == 200, answer.text
+    objects = {o["name"]: o for o in answer.json()["objects"]}
+    assert objects["oven"]["pose"][:3] == pytest.approx([0.7, -0.25, 0.8])
+    assert objects["pancake"]["pose"][:3] == pytest.approx([0.7, -0.25, 0.855])  # on the oven
+    scene["objects"]["pancake"]["on"] = "nothing"
+    assert (
+        "nothing"
+        in _problem(client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "scene": scene}), 422)[
+            "detail"
+        ]
+    )

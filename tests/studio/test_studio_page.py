@@ -103,8 +103,16 @@ def _viewport_colours(path: Path) -> np.ndarray:
     return pixels.reshape(-1, 3)
 
 
-def test_pancake_plan_replays_to_its_last_frame_with_all_steps_reached(page, screenshots):
+def test_pancake_plan_replays_to_its_last_frame_with_all_steps_reached(
+    page, studio_url, screenshots
+):
     plan = resources.files("symbolink.examples").joinpath("pancake.plan").read_text()
+    status, answer = post(
+        f"{studio_url}/v1/execute",
+        {"text": plan, "context": {"tool_in_hand": "spatula"}, "options": {"record_every": 0.02}},
+    )
+    assert status == 200
+    report = answer["report"]
     page.fill("#source", plan)
     page.select_option("#speed", "4")
     page.click("#execute")
@@ -123,6 +131,21 @@ def test_pancake_plan_replays_to_its_last_frame_with_all_steps_reached(page, scr
     ]
     assert page.locator(".run-step[data-reached='true']").count() == 4
     assert f"frame {frames}/{frames}" in page.locator("#clock").inner_text()
+    assert frames == sum(len(s["trajectory"]["times"]) for s in report["steps"])
+
+    # Beside the replay: one timeline row per weighted axis of each chain, every event marked.
+    expected_rows = {
+        f"{chain['label']} · {axis['axis']}"
+        for step in report["steps"]
+        for chain in step["chains"]
+        for axis in chain["axes"]
+    }
+    assert set(page.get_attribute("#timeline", "data-rows").split("|")) == expected_rows
+    events = sum(len(s["events"]) + len(s.get("penetrations", [])) for s in report["steps"])
+    assert int(watch.get_attribute("data-events")) == events > 0
+    # distances are listed exactly when the report has them (the controller issue adds them)
+    has_measures = any("min_distances" in s for s in report["steps"])
+    assert (page.locator("[data-measures]").count() == 4) == has_measures
 
     # The robot is drawn: the 3-D view shows its orange links, and it moved during the replay.
     page.locator("#viewport").screenshot(path=screenshots / "studio_viewport_end.png")
@@ -140,6 +163,26 @@ def test_pancake_plan_replays_to_its_last_frame_with_all_steps_reached(page, scr
     page.locator("#scrub").fill(str(int(watch.get_attribute("data-frame")) + 4))
     assert "under" in page.locator("#clock").inner_text()
     page.screenshot(path=screenshots / "studio.png")
+
+
+def test_an_inline_scene_is_executed_and_drawn(page):
+    """The scene selector's inline JSON goes to /v1/execute and /v1/scene/poses."""
+    plan = resources.files("symbolink.examples").joinpath("pancake.plan").read_text()
+    page.fill("#source", plan)
+    page.select_option("#scene", "inline")
+    scene = json.loads(page.input_value("#scene-json"))
+    scene["objects"]["oven"]["position"][0] = 0.72  # 3 cm closer to the robot
+    page.fill("#scene-json", json.dumps(scene))
+    page.select_option("#speed", "4")
+    with (
+        page.expect_request("**/v1/execute") as run,
+        page.expect_request("**/v1/scene/poses") as poses,
+    ):
+        page.click("#execute")
+    for request in (run.value, poses.value):
+        assert request.post_data_json["scene"]["objects"]["oven"]["position"][0] == 0.72
+    page.wait_for_selector("#watch[data-state='ended']", timeout=120_000)
+    assert page.locator(".run-step").count() == 4
 
 
 def test_allowed_instances_with_and_without_a_constraint(page, screenshots):
@@ -174,6 +217,20 @@ def test_ignored_instructions_and_conflicts_are_highlighted(page, screenshots):
     )
     assert caret_line == 6
     page.screenshot(path=screenshots / "studio_ignored.png")
+
+
+def test_the_controller_mode_selector_follows_the_execute_schema(page, studio_url):
+    """Enabled with the modes `/v1/execute` documents, else disabled with a note."""
+    with urllib.request.urlopen(f"{studio_url}/openapi.json", timeout=30) as response:
+        schemas = json.load(response)["components"]["schemas"]
+    option = schemas["ExecuteOptionsIn"]["properties"].get("mode")
+    select = page.locator("#mode")
+    if option is None:
+        assert select.is_disabled()
+        assert "no controller-mode option" in page.locator("#mode-note").inner_text()
+    else:
+        assert select.is_enabled()
+        assert len(select.locator("option").all_inner_texts()) >= 2
 
 
 def test_knowledge_base_is_browsable(page):
