@@ -202,11 +202,24 @@ function setUp() {
   editor.text = plans[0]?.text ?? "";
 }
 
+/** Retry `work` while the service answers 503 (knowledge base still loading), up to ~2 min. */
+async function whenReady(work) {
+  for (let attempt = 0; ; attempt++) {
+    try {
+      return await work();
+    } catch (error) {
+      if (!(error instanceof Problem) || error.status !== 503 || attempt >= 120) throw error;
+      $("kb-status").textContent = `waiting for the knowledge base… (${error.body.detail ?? "503"})`;
+      await new Promise((resolve) => setTimeout(resolve, 1000));
+    }
+  }
+}
+
 async function start() {
   setUp();
   try {
     view3d.setView(await getJson("/v1/scene"));
-    await Promise.all([loadKnowledge(), loadModes()]);
+    await Promise.all([whenReady(loadKnowledge), loadModes()]);
     await translate();
     page.dataset.ready = "true";
   } catch (error) {
