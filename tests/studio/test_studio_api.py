@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import fnmatch
 import json
+import os
 import tomllib
 import warnings
 from collections.abc import Iterator
@@ -39,6 +40,16 @@ def client(knowledge) -> Iterator[TestClient]:
         yield test_client
 
 
+def _require_built() -> None:
+    """Skip when the page was never built (``make studio``); under ``CI=true`` fail instead."""
+    if (static_dir() / "index.html").is_file():
+        return
+    reason = f"the studio page is not built ({static_dir()}); run `make studio`"
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(reason)
+    pytest.skip(reason)
+
+
 def _problem(response, status: int) -> dict:
     assert response.status_code == status, response.text
     assert response.headers["content-type"].startswith("application/problem+json")
@@ -47,8 +58,7 @@ def _problem(response, status: int) -> dict:
 
 # -- the page --------------------------------------------------------------------------------
 def test_the_page_and_its_assets_are_served_same_origin_only(client):
-    if not (static_dir() / "index.html").is_file():
-        pytest.skip("the studio page is not built (make studio)")
+    _require_built()
     page = client.get("/studio")
     assert page.status_code == 200
     assert page.headers["content-type"].startswith("text/html")
@@ -69,8 +79,7 @@ def test_the_page_and_its_assets_are_served_same_origin_only(client):
 
 @pytest.mark.parametrize("name", ["nothing.js", "..%2Fapp.py", "index.html", "studio.exe"])
 def test_unknown_assets_are_404_problems(client, name):
-    if not (static_dir() / "index.html").is_file():
-        pytest.skip("the studio page is not built (make studio)")
+    _require_built()
     _problem(client.get(f"/studio/assets/{name}"), 404)
 
 
@@ -79,9 +88,8 @@ def test_the_built_page_ships_in_the_wheel():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     globs = config["package-data"]["symbolink.service"]
     assert config["package-dir"]["symbolink.service"] == "service"
+    _require_built()
     built = [p.relative_to(ROOT / "service").as_posix() for p in static_dir().glob("*")]
-    if not built:
-        pytest.skip("the studio page is not built (make studio)")
     assert "studio_static/index.html" in built
     for name in built:
         assert any(fnmatch.fnmatch(name, g) for g in globs), name
