@@ -58,7 +58,9 @@ def _read_visuals(robot: RobotModel, path: Path) -> pin.GeometryModel:
     from symbolink.controller import RobotModelError
 
     try:
-        return pin.buildGeomFromUrdf(robot.model, str(path), pin.GeometryType.VISUAL)
+        return pin.buildGeomFromUrdf(
+            robot.model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)]
+        )
     except (RuntimeError, ValueError, OSError) as error:  # Pinocchio's message names paths
         raise RobotModelError(
             f"the <visual> elements of robot {robot.name!r} cannot be read "
