@@ -19,16 +19,28 @@ from ..models import problem_responses
 from ..pipeline import encode
 from ..services import ServicesDep
 from ..view_models import InstancesOut, InstancesRequest
+from ..viewer_runtime import LimiterDep, RuntimeDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
 
 
-def _groups(body: InstancesRequest, kb: Any, max_depth: int) -> list[tuple[str, Any, list[str]]]:
-    """(label, constraint set, constraint names) of the step, and of the step without one."""
+def _plan(body: InstancesRequest, settings: Any) -> Any:
+    """The request's plan, with the service's own plan caps where the service has them."""
     from symbolink.grammar import parse_text
+
+    from .. import pipeline
+
+    build = getattr(pipeline, "build_plan", None)  # the caps of the hardened service
+    if build is not None:
+        return build(body, settings)
+    return body.to_plan(parse_text, max_depth=settings.max_plan_depth)
+
+
+def _groups(body: InstancesRequest, kb: Any, settings: Any) -> list[tuple[str, Any, list[str]]]:
+    """(label, constraint set, constraint names) of the step, and of the step without one."""
     from symbolink.kb import Context, translate_plan
 
-    plan = body.to_plan(parse_text, max_depth=max_depth)
+    plan = _plan(body, settings)
     tool = body.tool_in_hand()
     context = Context(tool_in_hand=tool) if tool is not None else None
     names = [s.name for s in plan.steps]
@@ -63,7 +75,9 @@ def _groups(body: InstancesRequest, kb: Any, max_depth: int) -> list[tuple[str, 
     responses=problem_responses(400, 413, 415, 422, 503),
     summary="Sample allowed tool poses of a step (figures 5 and 6)",
 )
-async def instances(body: InstancesRequest, services: ServicesDep) -> Response:
+async def instances(
+    body: InstancesRequest, services: ServicesDep, runtime: RuntimeDep, limiter: LimiterDep
+) -> Response:
     """Up to `n` tool poses that satisfy every chain of `step` (bundled scene and robot), and,
     with `without`, as many for the same step without that constraint: what the constraint
     rules out. Deterministic in `seed`. Nothing is stored or changed."""
@@ -72,8 +86,7 @@ async def instances(body: InstancesRequest, services: ServicesDep) -> Response:
     from ..scene_view import pose_wire, tool_shapes, visual_model  # Pinocchio: not at import
 
     kb = services.state.require()
-    groups = await run_in_threadpool(_groups, body, kb, services.settings.max_plan_depth)
-    runtime = services.runtime
+    groups = await run_in_threadpool(_groups, body, kb, services.settings)
 
     def run() -> dict[str, Any]:
         robot = runtime.robot(None)
@@ -99,5 +112,5 @@ async def instances(body: InstancesRequest, services: ServicesDep) -> Response:
             "groups": answer_groups,
         }
 
-    answer = await anyio.to_thread.run_sync(run, limiter=services.execution_limiter())
+    answer = await anyio.to_thread.run_sync(run, limiter=limiter)
     return Response(encode(answer), media_type="application/json")

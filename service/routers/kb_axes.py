@@ -5,6 +5,7 @@ Read by the studio page to say which sizes made a ``<``/``>`` bound (an axis' ``
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 from fastapi import APIRouter, Request, Response
@@ -35,4 +36,5 @@ def axes_wire(kb: Any) -> list[dict[str, Any]]:
 async def axes(request: Request, services: ServicesDep) -> Response:
     """Each axis: index in the chain, unit, linkages, the size property (`extent`) that `<` and
     `>` rules add on it, its counterparts on other linkages, its ontology classes."""
-    return _cached_listing(request, services, "kb/axes", axes_wire)
+    answer = _cached_listing(request, services, "kb/axes", axes_wire)
+    return await answer if inspect.isawaitable(answer) else answer  # async in the hardened service

@@ -8,23 +8,28 @@ from __future__ import annotations
 
 from typing import Any
 
+import anyio
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from ..models import problem_responses
 from ..pipeline import encode
-from ..services import Services, ServicesDep
+from ..runtime import Runtime
 from ..view_models import ScenePosesRequest, SceneViewOut
+from ..viewer_runtime import LimiterDep, RuntimeDep
 
 router = APIRouter(prefix="/v1/scene", tags=["scene"])
 
 
-def _view(services: Services, robot: str | None, scene: dict | None, q: Any) -> bytes:
-    from ..scene_view import scene_view  # Pinocchio: not at import time
+async def _view(
+    runtime: Runtime, limiter: anyio.CapacityLimiter, robot: str | None, scene: Any, q: Any
+) -> Response:
+    def work() -> bytes:
+        from ..scene_view import scene_view  # Pinocchio: not at import time
 
-    model = services.runtime.robot(robot)
-    world = services.runtime.scene(scene)
-    return encode(scene_view(model, world, q))
+        return encode(scene_view(runtime.robot(robot), runtime.scene(scene), q))
+
+    answer = await anyio.to_thread.run_sync(work, limiter=limiter)
+    return Response(answer, media_type="application/json")
 
 
 @router.get(
@@ -33,11 +38,10 @@ def _view(services: Services, robot: str | None, scene: dict | None, q: Any) -> 
     responses=problem_responses(422),
     summary="The bundled robot and scene at the start configuration",
 )
-async def bundled_scene(services: ServicesDep) -> Response:
+async def bundled_scene(runtime: RuntimeDep, limiter: LimiterDep) -> Response:
     """Link shapes and their world poses at the scene's start configuration, and the scene's
     objects (world poses, shapes) — what a viewer needs to draw the bundled set-up."""
-    answer = await run_in_threadpool(_view, services, None, None, None)
-    return Response(answer, media_type="application/json")
+    return await _view(runtime, limiter, None, None, None)
 
 
 @router.post(
@@ -46,8 +50,9 @@ async def bundled_scene(services: ServicesDep) -> Response:
     responses=problem_responses(400, 413, 415, 422),
     summary="Link poses of a robot in a scene for given joint values",
 )
-async def scene_poses(body: ScenePosesRequest, services: ServicesDep) -> Response:
+async def scene_poses(
+    body: ScenePosesRequest, runtime: RuntimeDep, limiter: LimiterDep
+) -> Response:
     """World poses of every link shape for each row of `q` (Pinocchio forward kinematics),
     with the shapes and the scene's objects. Nothing is stored or changed."""
-    answer = await run_in_threadpool(_view, services, body.robot, body.scene, body.q)
-    return Response(answer, media_type="application/json")
+    return await _view(runtime, limiter, body.robot, body.scene, body.q)
