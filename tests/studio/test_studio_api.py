@@ -89,7 +89,9 @@ def test_the_built_page_ships_in_the_wheel():
     globs = config["package-data"]["symbolink.service"]
     assert config["package-dir"]["symbolink.service"] == "service"
     _require_built()
-    built = [p.relative_to(ROOT / "service").as_posix() for p in static_dir().glob("*")]
+    folder = static_dir().resolve()
+    assert folder.parent == (ROOT / "service").resolve()
+    built = [f"{folder.name}/{p.name}" for p in folder.iterdir()]
     assert "studio_static/index.html" in built
     for name in built:
         assert any(fnmatch.fnmatch(name, g) for g in globs), name
