@@ -170,12 +170,23 @@ export class Replay {
   }
 }
 
-/** Execute `request` and fetch the link poses of every recorded frame. */
+/** Rows per /v1/scene/poses request: with values rounded to 1e-6 rad a request stays far
+ *  below the service's body limit (256 KiB by default) however long the trajectory is. */
+const POSE_ROWS_PER_REQUEST = 250;
+
+/** Execute `request` and fetch the link poses of every recorded frame (in chunks). */
 export async function executeAndPose(request) {
   const answer = await postJson("/v1/execute", request);
   const frames = framesOf(answer.report);
-  const view = await postJson("/v1/scene/poses", {
-    q: frames.q, ...(request.scene ? { scene: request.scene } : {}),
-  });
+  const rounded = frames.q.map((row) => row.map((v) => Math.round(v * 1e6) / 1e6));
+  let view = null;
+  for (let start = 0; start < rounded.length; start += POSE_ROWS_PER_REQUEST) {
+    const part = await postJson("/v1/scene/poses", {
+      q: rounded.slice(start, start + POSE_ROWS_PER_REQUEST),
+      ...(request.scene ? { scene: request.scene } : {}),
+    });
+    if (view === null) view = part;
+    else view.poses.push(...part.poses);
+  }
   return { answer, frames, view };
 }

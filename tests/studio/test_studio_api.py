@@ -169,10 +169,13 @@ def _satisfies(chain: dict, values: np.ndarray, units: dict[str, str]) -> bool:
     from symbolink.controller import ExecutionOptions
 
     options = ExecutionOptions()
+    # named completion_* once the controller issue lands, *_tolerance before
+    linear = getattr(options, "completion_linear", None) or options.linear_tolerance
+    angular = getattr(options, "completion_angular", None) or options.angular_tolerance
     for axis, (lo, hi), weight, value in zip(
         chain["axes"], chain["positions"], chain["weights"], values, strict=True
     ):
-        slack = options.linear_tolerance if units[axis] == "m" else options.angular_tolerance
+        slack = linear if units[axis] == "m" else angular
         if weight and (
             (lo is not None and value < lo - slack) or (hi is not None and value > hi + slack)
         ):

@@ -166,7 +166,8 @@ def test_pancake_plan_replays_to_its_last_frame_with_all_steps_reached(
 
 
 def test_an_inline_scene_is_executed_and_drawn(page):
-    """The scene selector's inline JSON goes to /v1/execute and /v1/scene/poses."""
+    """The scene selector's inline JSON goes to /v1/execute and /v1/scene/poses; a long
+    trajectory's joint rows go in several small requests (below the body limit)."""
     plan = resources.files("symbolink.examples").joinpath("pancake.plan").read_text()
     page.fill("#source", plan)
     page.select_option("#scene", "inline")
@@ -174,15 +175,22 @@ def test_an_inline_scene_is_executed_and_drawn(page):
     scene["objects"]["oven"]["position"][0] = 0.72  # 3 cm closer to the robot
     page.fill("#scene-json", json.dumps(scene))
     page.select_option("#speed", "4")
-    with (
-        page.expect_request("**/v1/execute") as run,
-        page.expect_request("**/v1/scene/poses") as poses,
-    ):
+    page.fill("#record-every", "0.01")
+    posed: list[dict] = []
+    page.on(
+        "request",
+        lambda r: posed.append(r.post_data_json) if r.url.endswith("/v1/scene/poses") else None,
+    )
+    with page.expect_request("**/v1/execute") as run:
         page.click("#execute")
-    for request in (run.value, poses.value):
-        assert request.post_data_json["scene"]["objects"]["oven"]["position"][0] == 0.72
+    assert run.value.post_data_json["options"]["record_every"] == 0.01
     page.wait_for_selector("#watch[data-state='ended']", timeout=120_000)
     assert page.locator(".run-step").count() == 4
+    frames = int(page.get_attribute("#watch", "data-frames"))
+    assert len(posed) == -(-frames // 250) >= 2  # ceil: rows in chunks of at most 250
+    assert sum(len(body["q"]) for body in posed) == frames
+    for body in posed:
+        assert body["scene"]["objects"]["oven"]["position"][0] == 0.72
 
 
 def test_allowed_instances_with_and_without_a_constraint(page, screenshots):
