@@ -29,7 +29,6 @@ from .metrics import Metrics, MetricsMiddleware
 from .models import problem_schema
 from .problems import install_problem_handlers
 from .routers import check, execute, health, kb, problems, translate
-from .routers.viewers import VIEWER_ROUTERS
 from .runtime import Runtime
 from .services import Services
 from .settings import Settings, get_settings
@@ -129,6 +128,8 @@ def create_app(
     )
     app.state.services = services
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]
+    from .routers.viewers import VIEWER_ROUTERS  # the studio's read-only routers
+
     routers += VIEWER_ROUTERS
     for router in routers:
         app.include_router(router)
