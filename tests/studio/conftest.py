@@ -58,8 +58,11 @@ def studio_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         log.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser() -> Iterator[object]:
+    """Chromium under Playwright's sync driver, for one test module: the driver runs an
+    event loop in this thread while it is open, so it is closed before other modules run
+    (their ``asyncio.run`` would refuse to start inside it)."""
     if not CHROMIUM.is_file():
         _missing(f"{CHROMIUM} is missing (apt-get install chromium)")
     try:
