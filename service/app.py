@@ -136,6 +136,9 @@ def create_app(
     )
     app.state.services = services
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]
+    from .routers.viewers import VIEWER_ROUTERS  # the studio's read-only routers
+
+    routers += VIEWER_ROUTERS
     for router in routers:
         app.include_router(router)
     install_problem_handlers(app)
