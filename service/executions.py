@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 import multiprocessing
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -111,8 +112,7 @@ class ExecutionPool:
             with anyio.move_on_after(limit) as scope:
                 worker.conn.send(job)
                 while True:
-                    await anyio.wait_readable(worker.conn.fileno())
-                    message = worker.conn.recv()
+                    message = await _receive(worker.conn)
                     if message[0] != "progress":
                         break
                     _, _, name, reached, sim_time = message
@@ -136,8 +136,7 @@ class ExecutionPool:
         ready = False
         try:
             with anyio.fail_after(STARTUP_TIMEOUT):
-                await anyio.wait_readable(worker.conn.fileno())
-                ready = worker.conn.recv() == ("ready",)
+                ready = await _receive(worker.conn) == ("ready",)
         finally:
             if not ready:  # cancelled (client gone) or the process failed to start
                 self.stopped += 1
@@ -173,6 +172,21 @@ class ExecutionPool:
         workers, self._idle = self._idle, []
         for worker in workers:
             await anyio.to_thread.run_sync(worker.stop)
+
+
+async def _receive(conn: Any) -> tuple[Any, ...]:
+    """The next message from a worker's pipe, without blocking the event loop.
+
+    The loop's reader may leave the descriptor non-blocking, and a large message (a recorded
+    trajectory) arrives in several writes: so wait until it is readable, make it blocking again
+    and read the whole message in a thread. A worker that died mid-message is an error.
+    """
+    await anyio.wait_readable(conn.fileno())
+    os.set_blocking(conn.fileno(), True)
+    try:
+        return await anyio.to_thread.run_sync(conn.recv)
+    except (EOFError, OSError) as error:
+        raise RuntimeError(f"the execution worker stopped unexpectedly ({error!r})") from None
 
 
 def _timed_out(job: tuple[Any, ...], progress: Progress, limit: float) -> ExecutionTimedOut:
