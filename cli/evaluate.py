@@ -8,12 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from .common import (
-    add_execution_options,
-    bundled_plan,
-    load_robot_and_scene,
-    translate_file,
-)
+from .common import add_execution_options, bundled_plan, translate_file
 from .main import EXIT_OK
 
 
@@ -27,7 +22,26 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--plan", type=Path, default=None, help="plan (default: pancake plan)")
     parser.add_argument("--trials", type=int, default=30, help="random oven poses (default 30)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=int, default=0, help="first random seed (default 0)")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=1,
+        help="run seeds SEED..SEED+K-1, each with --trials oven poses (default 1)",
+    )
+    parser.add_argument(
+        "--tool-mount",
+        default=None,
+        help="where the blade sits on the flange: authors, onaxis, perpendicular, hand "
+        "(default: the scene's; docs/evaluation.md)",
+    )
+    parser.add_argument(
+        "--controller",
+        default="dls",
+        choices=("dls",),
+        help="constraint-based controller mode (default dls, the paper's dead-zone damped "
+        "least squares)",
+    )
     parser.add_argument(
         "--box",
         default="paper",
@@ -44,35 +58,52 @@ def register(subparsers) -> None:
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_options(parser)
+    for action in parser._actions:  # --scene here also takes a name (evaluation/scenes.py)
+        if action.dest == "scene":
+            action.type = str
+            action.metavar = "NAME|FILE"
+            action.help = "paper (default: the authors' set-up), onaxis, or a scene JSON file"
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from symbolink.controller import load_robot
     from symbolink.evaluation.figures import results_chart
     from symbolink.evaluation.protocol import PAPER_RESULTS, parse_box
     from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
+    from symbolink.evaluation.scenes import choose_scene, load_choice
     from symbolink.evaluation.table import format_table
 
     config = EvaluationConfig(
         trials=args.trials,
         seed=args.seed,
+        seeds=args.seeds,
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
     translation = translate_file(args.plan or bundled_plan(), args)
-    robot, scene = load_robot_and_scene(args)
+    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
+    robot, scene = load_choice(choice, load_robot(args.robot))
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=config.trials, unit="trial", file=sys.stderr, leave=False)
+        bar = tqdm(total=config.trials * config.seeds, unit="trial", file=sys.stderr, leave=False)
 
     def progress(done: int, total: int) -> None:
         if bar is not None:
             bar.update(done - bar.n)
 
     try:
-        evaluation = run_evaluation(translation, robot, scene, config, progress)
+        evaluation = run_evaluation(
+            translation,
+            robot,
+            scene,
+            config,
+            progress,
+            scene_name=choice.name,
+            tool_mount=choice.mount.to_wire(robot),
+        )
     finally:
         if bar is not None:
             bar.close()
@@ -85,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
             args.plot,
             {"constraint": evaluation.counts("constraint"), "pose": evaluation.counts("pose")},
             PAPER_RESULTS,
-            config.trials,
+            len(evaluation.trials),
             evaluation.steps,
             title=format_table(evaluation).splitlines()[0],
         )

@@ -34,6 +34,7 @@ from symbolink.core import ConstraintSet, Linkage, Translation
 
 from .baseline import pinned_step, relative_values
 from .protocol import PAPER_BOX, PAPER_RESULTS, STEP_NAMES, Box, EvaluationError
+from .statistics import wilson_interval
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,7 @@ class EvaluationConfig:
 
     trials: int = 30
     seed: int = 0
+    seeds: int = 1
     box: Box = PAPER_BOX
     jobs: int = 1
     constraint_timeout: float = 60.0
@@ -52,6 +54,8 @@ class EvaluationConfig:
     def __post_init__(self) -> None:
         if self.trials < 1:
             raise EvaluationError(f"trials must be >= 1, got {self.trials}")
+        if self.seeds < 1:
+            raise EvaluationError(f"seeds must be >= 1, got {self.seeds}")
         if self.jobs < 1:
             raise EvaluationError(
                 f"jobs must be >= 1 (on the command line 0 means all cores), got {self.jobs}"
@@ -60,8 +64,9 @@ class EvaluationConfig:
 
 @dataclass(frozen=True)
 class TrialResult:
-    """One oven pose: success and time [s] of every step under both controllers."""
+    """One oven pose of one seed: success and time [s] of every step under both controllers."""
 
+    seed: int
     index: int
     offset: tuple[float, float, float]
     constraint: dict[str, bool]
@@ -71,6 +76,7 @@ class TrialResult:
 
     def to_wire(self) -> dict[str, object]:
         return {
+            "seed": self.seed,
             "index": self.index,
             "offset": [round(v, 6) for v in self.offset],
             "constraint": self.constraint,
@@ -82,14 +88,22 @@ class TrialResult:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """All trials of one run, with the pose-based targets they used."""
+    """All trials of one run (``config.seeds`` seeds × ``config.trials``), with the pose-based
+    targets each seed used (``pose_targets[seed][step]``)."""
 
     config: EvaluationConfig
     steps: tuple[str, ...]
     trials: tuple[TrialResult, ...]
-    pose_targets: dict[str, list[float]]
+    pose_targets: dict[int, dict[str, list[float]]]
     linkage: Linkage
     tool: str
+    scene: str = "pancake"
+    tool_mount: dict[str, object] | None = None
+    controller: str = "dls"
+
+    @property
+    def seeds(self) -> tuple[int, ...]:
+        return tuple(self.config.seed + k for k in range(self.config.seeds))
 
     def counts(self, controller: str) -> dict[str, int]:
         """Successes per step and in total for ``controller`` ('constraint' or 'pose')."""
@@ -97,13 +111,36 @@ class Evaluation:
         counts["total"] = sum(counts[s] for s in self.steps)
         return counts
 
+    def intervals(self, controller: str) -> dict[str, list[float]]:
+        """Wilson 95 % interval of the success rate of every cell, as fractions [lo, hi]."""
+        counts = self.counts(controller)
+        n = len(self.trials)
+        sizes = {s: n for s in self.steps} | {"total": n * len(self.steps)}
+        return {
+            cell: [round(v, 4) for v in wilson_interval(counts[cell], sizes[cell])]
+            for cell in counts
+        }
+
+    def summary(self, controller: str) -> dict[str, object]:
+        """Counts, ``penetrations`` (None: not measured by this controller build) and ``ci``."""
+        return {**self.counts(controller), "penetrations": None, "ci": self.intervals(controller)}
+
     def to_wire(self) -> dict[str, object]:
+        targets = self.pose_targets
         return {
             "trials": self.config.trials,
             "seed": self.config.seed,
+            "seeds": list(self.seeds),
+            "scene": self.scene,
+            "tool_mount": self.tool_mount,
+            "controller": self.controller,
             "box": list(self.config.box.size),
             "box_offset": list(self.config.box.offset),
-            "results": {"constraint": self.counts("constraint"), "pose": self.counts("pose")},
+            "results": {
+                "constraint": self.summary("constraint"),
+                self.controller: self.summary("constraint"),
+                "pose": self.summary("pose"),
+            },
             "paper": PAPER_RESULTS,
             "protocol": {
                 "constraint_timeout_s": self.config.constraint_timeout,
@@ -112,7 +149,8 @@ class Evaluation:
                 "reference": self.config.reference,
                 "tool": self.tool,
                 "linkage": self.linkage.value,
-                "pose_targets": self.pose_targets,
+                "pose_targets": targets[self.config.seed],
+                "pose_targets_per_seed": {str(k): v for k, v in targets.items()},
             },
             "per_trial": [t.to_wire() for t in self.trials],
         }
@@ -126,8 +164,8 @@ class _Setup:
     robot: RobotModel
     scene: Scene
     config: EvaluationConfig
-    offsets: np.ndarray
-    pose_steps: tuple[ConstraintSet, ...]
+    offsets: dict[int, np.ndarray]
+    pose_steps: dict[int, tuple[ConstraintSet, ...]]
 
 
 _SETUP: _Setup | None = None
@@ -173,24 +211,53 @@ def _run_steps(
     return reached, times, ends
 
 
-def _trial(index: int) -> TrialResult:
-    setup = _SETUP
-    assert setup is not None, "the evaluation setup is built before trials run"
+def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
+    """Trial ``index`` of ``seed`` (``task``): both controllers at that trial's oven pose."""
+    seed, index = task
     config = setup.config
-    offset = setup.offsets[index]
+    offset = setup.offsets[seed][index]
     scene = _moved(setup.scene, config.reference, offset)
-    seed = config.seed * 1_000_003 + index
-    constraint_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=seed)
+    rank_seed = seed * 1_000_003 + index
+    constraint_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=rank_seed)
     pose_options = ExecutionOptions(
         step_timeout=config.pose_timeout,
         linear_tolerance=config.pose_tolerance,
         angular_tolerance=config.pose_tolerance,
-        seed=seed,
+        seed=rank_seed,
         rank_samples=0,
     )
     c_reached, c_time, _ = _run_steps(setup.steps, setup.robot, scene, constraint_options)
-    p_reached, p_time, _ = _run_steps(setup.pose_steps, setup.robot, scene, pose_options)
-    return TrialResult(index, tuple(float(v) for v in offset), c_reached, p_reached, c_time, p_time)
+    p_reached, p_time, _ = _run_steps(setup.pose_steps[seed], setup.robot, scene, pose_options)
+    offset_tuple = tuple(float(v) for v in offset)
+    return TrialResult(seed, index, offset_tuple, c_reached, p_reached, c_time, p_time)  # type: ignore[arg-type]
+
+
+def _pool_trial(task: tuple[int, int]) -> TrialResult:
+    assert _SETUP is not None, "the evaluation setup is built before trials run"
+    return run_trial(_SETUP, task)
+
+
+def _pose_steps(
+    translation: Translation,
+    robot: RobotModel,
+    scene: Scene,
+    config: EvaluationConfig,
+    seed: int,
+    tool: str,
+    linkage: Linkage,
+) -> tuple[dict[str, list[float]], tuple[ConstraintSet, ...]]:
+    """The pose-based targets of ``seed``: one constraint-based trial at the nominal pose."""
+    nominal_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=seed)
+    _, _, ends = _run_steps(translation.steps, robot, scene, nominal_options)
+    targets = {
+        step.name: relative_values(q, robot, scene, linkage, tool, config.reference)
+        for step, q in zip(translation.steps, ends, strict=True)
+    }
+    steps = tuple(
+        pinned_step(name, linkage, tool, config.reference, values)
+        for name, values in targets.items()
+    )
+    return {k: [round(float(v), 6) for v in values] for k, values in targets.items()}, steps
 
 
 def run_evaluation(
@@ -199,52 +266,81 @@ def run_evaluation(
     scene: Scene,
     config: EvaluationConfig,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    scene_name: str = "pancake",
+    tool_mount: dict[str, object] | None = None,
+    engine: TrialEngine | None = None,
 ) -> Evaluation:
-    """Run every trial (in ``config.jobs`` processes); ``progress(done, total)`` after each."""
+    """Run every trial of every seed on ``engine`` (default: the local pool of ``config.jobs``
+    processes); ``progress(done, total)`` after each."""
     global _SETUP
     tool, linkage = _check_plan(translation, config.reference)
-    steps = translation.steps
-    step_names = tuple(s.name for s in steps)
+    step_names = tuple(s.name for s in translation.steps)
     missing = [s for s in STEP_NAMES if s not in step_names]
     if missing:
         raise EvaluationError(
             f"the plan lacks the pancake steps {missing}; it has {list(step_names)}"
         )
-
-    # The pose-based targets: one constraint-based trial at the nominal pose.
-    nominal_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=config.seed)
-    _, _, ends = _run_steps(steps, robot, scene, nominal_options)
-    targets = {
-        step.name: relative_values(q, robot, scene, linkage, tool, config.reference)
-        for step, q in zip(steps, ends, strict=True)
-    }
-    pose_steps = tuple(
-        pinned_step(name, linkage, tool, config.reference, values)
-        for name, values in targets.items()
-    )
-    offsets = config.box.sample(config.trials, config.seed)
-    _SETUP = _Setup(steps, robot, scene, config, offsets, pose_steps)
+    seeds = tuple(config.seed + k for k in range(config.seeds))
+    targets, pose_steps, offsets = {}, {}, {}
+    for seed in seeds:
+        targets[seed], pose_steps[seed] = _pose_steps(
+            translation, robot, scene, config, seed, tool, linkage
+        )
+        offsets[seed] = config.box.sample(config.trials, seed)
+    setup = _Setup(translation.steps, robot, scene, config, offsets, pose_steps)
+    tasks = [(seed, i) for seed in seeds for i in range(config.trials)]
+    engine = engine or LocalPool(config.jobs)
+    _SETUP = setup
     try:
-        results: list[TrialResult] = []
-        if config.jobs == 1:
-            for i in range(config.trials):
-                results.append(_trial(i))
-                if progress:
-                    progress(len(results), config.trials)
-        else:
-            context = multiprocessing.get_context("fork")
-            with context.Pool(config.jobs) as pool:
-                for result in pool.imap(_trial, range(config.trials)):
-                    results.append(result)
-                    if progress:
-                        progress(len(results), config.trials)
+        results = engine.run(setup, tasks, progress)
     finally:
         _SETUP = None
     return Evaluation(
         replace(config),
         step_names,
         tuple(results),
-        {k: [round(float(v), 6) for v in values] for k, values in targets.items()},
+        targets,
         linkage,
         tool,
+        scene_name,
+        tool_mount,
     )
+
+
+class TrialEngine:
+    """Where trials run: :meth:`run` returns one :class:`TrialResult` per task, in task order."""
+
+    def run(
+        self,
+        setup: _Setup,
+        tasks: Sequence[tuple[int, int]],
+        progress: Callable[[int, int], None] | None,
+    ) -> list[TrialResult]:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class LocalPool(TrialEngine):
+    """The default: this process (``jobs`` = 1) or a fork-based process pool."""
+
+    jobs: int = 1
+
+    def run(self, setup, tasks, progress):
+        results: list[TrialResult] = []
+        if self.jobs == 1:
+            iterator = (run_trial(setup, task) for task in tasks)
+            pool = None
+        else:
+            pool = multiprocessing.get_context("fork").Pool(self.jobs)
+            iterator = pool.imap(_pool_trial, tasks)
+        try:
+            for result in iterator:
+                results.append(result)
+                if progress:
+                    progress(len(results), len(tasks))
+        finally:
+            if pool is not None:
+                pool.close()
+                pool.join()
+        return results

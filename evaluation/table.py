@@ -1,4 +1,4 @@
-"""Table I as text: ours beside the paper's, in the paper's layout."""
+"""Table I as text: ours beside the paper's, in the paper's layout, with Wilson 95 % intervals."""
 
 from __future__ import annotations
 
@@ -11,20 +11,33 @@ def format_table(evaluation: Evaluation) -> str:
     config = evaluation.config
     size = " x ".join(f"{v:g}" for v in config.box.size)
     offset = ", ".join(f"{v:g}" for v in config.box.offset)
+    n = len(evaluation.trials)
+    seeds = evaluation.seeds
+    seed_text = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}..{seeds[-1]}"
+    mount = (evaluation.tool_mount or {}).get("name", "urdf")
     header = f"{'':<26}" + "".join(f"{s:>10}" for s in steps) + f"{'total':>10}"
     rows = [
-        ("constraint-based (ours)", evaluation.counts("constraint")),
+        (f"constraint-based ({evaluation.controller})", evaluation.counts("constraint")),
         ("pose-based (ours)", evaluation.counts("pose")),
         ("constraint-based (paper)", PAPER_RESULTS["constraint"]),
         ("pose-based (paper)", PAPER_RESULTS["pose"]),
     ]
     lines = [
-        f"Workspace evaluation: {config.trials} trials (paper: {PAPER_TRIALS}), seed "
-        f"{config.seed}, oven box {size} m, offset ({offset}) m",
+        f"Workspace evaluation: {n} trials ({config.trials} x {len(seeds)} seeds; paper: "
+        f"{PAPER_TRIALS}), {seed_text}, scene {evaluation.scene}, tool mount {mount}, "
+        f"oven box {size} m, offset ({offset}) m",
         header,
     ]
     for label, counts in rows:
         lines.append(
             f"{label:<26}" + "".join(f"{counts[s]:>10}" for s in steps) + f"{counts['total']:>10}"
+        )
+    lines.append("Wilson 95 % intervals of the success rate [%]:")
+    for label, controller in (("constraint-based", "constraint"), ("pose-based", "pose")):
+        ci = evaluation.intervals(controller)
+        cells = [*steps, "total"]
+        lines.append(
+            f"{label:<26}"
+            + "".join(f"{f'{100 * ci[c][0]:.0f}-{100 * ci[c][1]:.0f}':>10}" for c in cells)
         )
     return "\n".join(lines) + "\n"

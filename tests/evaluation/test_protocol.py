@@ -58,7 +58,7 @@ def test_small_evaluation_records_targets_and_is_deterministic(pancake_translati
     for index, step in enumerate(pancake_translation.steps):
         q = execute_step(step, robot, scene, q, ExecutionOptions(), index).q_end
         measured = relative_values(q, robot, scene, first.linkage, first.tool, "oven")
-        np.testing.assert_allclose(first.pose_targets[step.name], measured, atol=1e-5)
+        np.testing.assert_allclose(first.pose_targets[7][step.name], measured, atol=1e-5)
     # Every trial's oven is inside the box.
     for trial in first.trials:
         assert np.all(np.abs(trial.offset) <= np.asarray(PAPER_BOX.size) / 2)
@@ -75,16 +75,25 @@ def test_parallel_jobs_give_the_same_table(pancake_translation, robot, scene):
 def test_cli_writes_the_documented_json(tmp_path, capsys):
     out = tmp_path / "table.json"
     plot = tmp_path / "table.png"
-    argv = ["evaluate", "--trials", "2", "--seed", "5", "--no-progress"]
+    argv = ["evaluate", "--trials", "1", "--seeds", "2", "--seed", "5", "--no-progress"]
     assert main([*argv, "--json", str(out), "--plot", str(plot)]) == 0
     text = capsys.readouterr().out
     assert "constraint-based (paper)" in text and "115" in text and "56" in text
     data = json.loads(out.read_text())
-    assert data["trials"] == 2 and data["seed"] == 5
+    assert data["trials"] == 1 and data["seed"] == 5 and data["seeds"] == [5, 6]
     assert data["box"] == [0.3, 0.3, 0.4]
-    keys = {"approach", "under", "lift", "flip", "total"}
-    assert set(data["results"]["constraint"]) == keys
-    assert set(data["results"]["pose"]) == keys
+    assert data["scene"] == "paper" and data["controller"] == "dls"
+    assert data["tool_mount"]["name"] == "authors"
+    np.testing.assert_allclose(data["tool_mount"]["position_m"], [0.124, -0.266, 0.126])
+    keys = {"approach", "under", "lift", "flip", "total", "penetrations", "ci"}
+    for controller in ("constraint", "dls", "pose"):
+        assert set(data["results"][controller]) == keys
+        ci = data["results"][controller]["ci"]
+        assert set(ci) == keys - {"penetrations", "ci"}
+        for cell, (lo, hi) in ci.items():
+            rate = data["results"][controller][cell] / (2 * (4 if cell == "total" else 1))
+            assert 0 <= lo <= rate <= hi <= 1
+    assert [(t["seed"], t["index"]) for t in data["per_trial"]] == [(5, 0), (6, 0)]
     assert data["paper"] == PAPER_RESULTS
     c = data["results"]["constraint"]
     assert c["total"] == sum(c[k] for k in ("approach", "under", "lift", "flip"))
