@@ -86,6 +86,8 @@ class _Compiler:
                 + f" is missing (expected under {SL})",
             )
         self.v = {name: world[SL + name] for name in _VOCABULARY}
+        # optional vocabulary: an older ontology without it still loads (nothing is supported)
+        self.supported_class = world[SL + "SupportedObject"]
 
     def fail(self, reason: str) -> OntologyLoadError:
         return OntologyLoadError(self.path, reason)
@@ -263,6 +265,8 @@ class _Compiler:
                     )
                 parts[part_type] = self.name_of(part)
             whole = _single(getattr(thing, "partOf", None))
+            acting = _single(getattr(thing, "actsWith", None))
+            support = _single(getattr(thing, "on", None))
             if any(normalize_name(name) == normalize_name(other) for other in objects):
                 raise self.fail(f"two objects are named {name!r}")
             objects[name] = ObjectInfo(
@@ -278,7 +282,14 @@ class _Compiler:
                 part_of=self.name_of(whole) if whole is not None else None,
                 sizes=present,
                 iri=thing.iri,
+                acting_part=self.name_of(acting) if acting is not None else None,
+                support=self.name_of(support) if support is not None else None,
+                supported=self.supported_class is not None
+                and self.supported_class in thing.INDIRECT_is_a,
             )
+        for name, info in objects.items():
+            if info.acting_part is not None and info.acting_part not in objects:
+                raise self.fail(f"{name!r} acts with {info.acting_part!r}, which has no frame")
         return objects
 
     def part_type(self, part: Any) -> str:
@@ -378,6 +389,11 @@ class _Compiler:
         if tolerance is None or tolerance < 0:
             raise self.fail(f"{where} needs a tolerance >= 0, has {tolerance!r}")
         axis_name, completed_from = self.rule_axis(rule, where, axes)
+        condition = _single(getattr(rule, "referenceCondition", None))
+        if condition is not None and str(condition).strip() not in ("supported", "free"):
+            raise self.fail(
+                f"{where} has referenceCondition {condition!r}; valid: 'supported', 'free'"
+            )
         offset_value = None
         if expression.is_constant:
             try:
@@ -395,6 +411,7 @@ class _Compiler:
             functions=tuple(sorted(expression.functions_used)),
             completed_from=completed_from,
             iri=rule.iri,
+            condition=None if condition is None else str(condition).strip(),
         )
 
     def rule_axis(self, rule: Any, where: str, axes: dict[str, AxisInfo]) -> tuple[str, str | None]:

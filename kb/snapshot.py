@@ -17,7 +17,7 @@ from symbolink.core import Linkage, Mode, Relation, RuleKind, UnknownNameError
 from .names import class_type_name, normalize_name, normalize_phrase
 
 #: Bumped whenever the compiled snapshot's content or types change (invalidates the cache).
-COMPILER_VERSION = "symbolink-kb-2"
+COMPILER_VERSION = "symbolink-kb-3"
 
 
 def _readonly(mapping: Mapping) -> types.MappingProxyType:
@@ -90,6 +90,15 @@ class RuleTemplate:
     functions: tuple[tuple[str, str], ...] = ()
     completed_from: str | None = None
     iri: str = ""
+    #: ``'supported'``: only when the second object rests on a support; ``'free'``: only when
+    #: it does not; None: always (the ontology's ``referenceCondition``).
+    condition: str | None = None
+
+    def applies_to(self, reference: ObjectInfo) -> bool:
+        """Whether this rule holds for ``reference`` as the second object."""
+        if self.condition is None:
+            return True
+        return reference.supported == (self.condition == "supported")
 
     def __str__(self) -> str:
         force = " (force)" if self.kind is RuleKind.FORCE else ""
@@ -130,7 +139,8 @@ class ObjectInfo(_FrozenMappings):
     ``parts`` maps a part type (``'blade'``) to the part's frame name (``'spatula.blade'``);
     ``sizes`` holds every size property the object has (``length``, ``width``, ``height``,
     ``radius`` and any the ontology adds); ``knowrob_class`` is the IRI of the KnowRob class
-    it is aligned with.
+    it is aligned with; ``acting_part``, ``support`` and ``supported`` come from ``actsWith``,
+    ``on`` and the reasoner's SupportedObject.
     """
 
     name: str
@@ -145,6 +155,11 @@ class ObjectInfo(_FrozenMappings):
     part_of: str | None = None
     sizes: Mapping[str, float] = field(default_factory=dict)
     iri: str = ""
+    #: The part whose sizes count when a rule names this object as the tool (``actsWith``).
+    acting_part: str | None = None
+    #: What it rests on (``on``), and whether the reasoner classified it as SupportedObject.
+    support: str | None = None
+    supported: bool = False
 
     def __hash__(self) -> int:
         return hash((self.name, self.iri))

@@ -12,6 +12,10 @@ Axes without an extent (``distance``, the angles): ``>`` → ``[o − tol, +inf)
 ``(−inf, o + tol]``, ``=`` → ``[o − tol, o + tol]``. A missing size counts as 0 (``world`` has
 none). Force rules bound ``forces`` (same relations, no sizes); position stays free unless a
 position rule bounds it. Every axis a rule names gets weight 1; the rest are free, weight 0.
+
+A tool with an acting part (``actsWith``: spatula → spatula.blade) is sized by that part. A rule
+with a ``referenceCondition`` applies only when the second object is (``supported``) or is not
+(``free``) resting on a support, as the reasoner classified it from ``on``.
 """
 
 from __future__ import annotations
@@ -48,7 +52,13 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     :class:`UnknownNameError` for an action or frame the KB does not know.
     """
     action = kb.action(constraint.action)
-    tool = kb.object(constraint.tool)
+    named_tool = kb.object(constraint.tool)
+    # the sizes of the part that acts (the blade of a spatula) count, under the tool's name
+    tool = (
+        dataclasses.replace(kb.object(named_tool.acting_part), name=named_tool.name)
+        if named_tool.acting_part
+        else named_tool
+    )
     reference = kb.object(constraint.object)
     linkage = reference.linkage
     positions = np.tile([-INF, INF], (6, 1))
@@ -56,6 +66,8 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     weights = np.zeros(6)
     compiled: list[AxisRule] = []
     for rule in action.rules:
+        if not rule.applies_to(reference):
+            continue
         axis = _axis_on(kb, rule.axis, linkage.axes)
         if axis is None:
             raise TranslationError(

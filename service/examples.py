@@ -35,8 +35,8 @@ EXECUTE_REQUESTS: list[dict[str, Any]] = [
 ]
 
 #: The answer to ``{"triples": [["lift"]], "context": {"tool_in_hand": "spatula"}}`` with the
-#: bundled ontology: lift = (height, >, 0.2, 0), and the spatula's own half height (0.015 m)
-#: counts (interval arithmetic), so its centre must be 0.215 m above the world origin.
+#: bundled ontology: lift = (height, >, 0.2, 0), and the half height of the spatula's acting part,
+#: its blade (0.0015 m), counts (interval arithmetic): its centre must be 0.2015 m above the world.
 TRANSLATION: dict[str, Any] = {
     "steps": [
         {
@@ -50,7 +50,7 @@ TRANSLATION: dict[str, Any] = {
                     "positions": [
                         [None, None],
                         [None, None],
-                        [0.215, None],
+                        [0.2015, None],
                         [None, None],
                         [None, None],
                         [None, None],
@@ -190,7 +190,7 @@ EXECUTE_ANSWER: dict[str, Any] = {
                             {
                                 "axis": "height",
                                 "value": 0.201,
-                                "range": [0.215, None],
+                                "range": [0.2015, None],
                                 "satisfied": True,
                             }
                         ],

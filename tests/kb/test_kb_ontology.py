@@ -163,21 +163,37 @@ def test_knowrob_alignment_and_kitchen_objects(kb):
 def test_rule_table_as_compiled(kb):
     table = {
         name: sorted(
-            (r.axis, r.relation.value, r.offset_expression, r.tolerance, r.kind)
+            (r.axis, r.relation.value, r.offset_expression, r.tolerance, r.kind, r.condition)
             for r in action.rules
         )
         for name, action in kb.actions.items()
     }
     p = RuleKind.POSITION
-    assert table["under"] == [("distance", "=", "0", 0.0, p), ("height", "<", "0", 0.0, p)]
+    assert table["under"] == [
+        ("distance", "=", "0", 0.0, p, None),
+        ("height", "<", "-(height(obj1) + height(obj2)) / 2", 0.0, p, "supported"),
+        ("height", "<", "0", 0.0, p, "free"),
+        ("height", ">", "-height(obj2)", 0.0, p, "supported"),
+    ]
+    assert table["next to"] == [
+        ("distance", "=", "radius(obj2) + length(obj1) / 2 + 0.03", 0.01, p, None),
+        ("height", "=", "0", 0.0, p, None),
+    ]
     assert table["over"] == [
-        ("distance", "<", "radius(obj2)", 0.0, p),
-        ("height", ">", "0.15", 0.0, p),
+        ("distance", "<", "radius(obj2)", 0.0, p, None),
+        ("height", ">", "0.15", 0.0, p, None),
     ]
     assert table["press down onto"] == [
-        ("height", "=", "-5.0", 1.0, RuleKind.FORCE),
-        ("height", ">", "-0.01", 0.0, p),
+        ("height", "=", "-5.0", 1.0, RuleKind.FORCE, None),
+        ("height", ">", "-0.01", 0.0, p, None),
     ]
+
+
+def test_reasoner_derives_support_and_the_acting_part(kb):
+    # 'pancake on oven' is asserted; SupportedObject membership is the reasoner's inference
+    assert kb.object("pancake").support == "oven" and kb.object("pancake").supported
+    assert not kb.object("oven").supported and kb.object("oven").support is None
+    assert kb.object("spatula").acting_part == "spatula.blade"
 
 
 def test_snapshot_is_immutable(kb):
@@ -193,6 +209,6 @@ def test_stats_count_the_knowledge(kb):
     stats = kb.stats()
     assert stats["actions"] == 10
     assert stats["phrases"] == len(kb.phrases) >= 30
-    assert stats["rules"] == 16
+    assert stats["rules"] == 18
     assert stats["objects"] == len(kb.objects) >= 10
     assert stats["force_actions"] == 1

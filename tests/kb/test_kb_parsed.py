@@ -56,8 +56,10 @@ def test_the_spec_designator(kb):
     assert chain.chain == ("spatula.blade", "pancake")
     (source,) = chain.sources
     assert (source.constraint.action, source.constraint.mode) == ("under", Mode.MOVE)
-    expected = -(kb.object("spatula.blade").height + kb.object("pancake").height) / 2
-    assert chain.position_range("height").hi == pytest.approx(expected)
+    # the pancake rests on the oven: between the oven's top and the pancake's centre plane
+    blade, pancake = kb.object("spatula.blade").height, kb.object("pancake").height
+    assert chain.position_range("height").lo == pytest.approx((blade - pancake) / 2)
+    assert chain.position_range("height").hi == pytest.approx(0.0)
 
 
 def test_ignored_instructions_point_at_their_line(kb):

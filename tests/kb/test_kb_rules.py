@@ -31,10 +31,11 @@ def half(kb, name, prop):
 def expected_rows(kb):
     """(triple, linkage, {axis: (lo, hi)} for positions, {axis: (lo, hi)} for forces)."""
     blade_h = half(kb, "spatula.blade", "height")
-    spatula_h = half(kb, "spatula", "height")
     pancake_h = half(kb, "pancake", "height")
     oven_h = half(kb, "oven", "height")
     oven_r = kb.object("oven").radius
+    pancake_r = kb.object("pancake").radius
+    blade_l = half(kb, "spatula.blade", "length")
     return [
         # point towards: (pitch, =, 0, 0.2)
         (
@@ -50,11 +51,19 @@ def expected_rows(kb):
             {"angle": (0.5 * PI - 1.0, 0.5 * PI + 1.0)},
             {},
         ),
-        # move under: (height, <, 0, 0), (distance, =, 0, 0)
+        # move under: (height, <, 0, 0), (distance, =, 0, 0) — for an object on nothing
         (
-            ("move under", "spatula.blade", "pancake"),
+            ("move under", "spatula.blade", "oven"),
             Linkage.CYLINDRICAL,
-            {"height": (-INF, -(0 + blade_h + pancake_h)), "distance": (0.0, 0.0)},
+            {"height": (-INF, -(0 + blade_h + oven_h)), "distance": (0.0, 0.0)},
+            {},
+        ),
+        # move under an object resting on a support (pancake on oven): between the support's
+        # top surface and the object's centre plane; the spatula is sized by its blade
+        (
+            ("move under", "spatula", "pancake"),
+            Linkage.CYLINDRICAL,
+            {"height": (blade_h - pancake_h, 0.0), "distance": (0.0, 0.0)},
             {},
         ),
         # move over: (height, >, 0.15, 0), (distance, <, radius(obj2), 0)
@@ -64,11 +73,15 @@ def expected_rows(kb):
             {"height": (0.15 + blade_h + oven_h, INF), "distance": (-INF, oven_r)},
             {},
         ),
-        # move next to: (height, =, 0, 0), (distance, =, 0.03, 0)
+        # move next to, edge to edge: (height, =, 0, 0),
+        # (distance, =, radius(obj2) + length(obj1)/2 + 0.03, 0.01)
         (
-            ("move next to", "spatula.blade", "pancake"),
+            ("move next to", "spatula", "pancake"),
             Linkage.CYLINDRICAL,
-            {"height": (0.0, 0.0), "distance": (0.03, 0.03)},
+            {
+                "height": (0.0, 0.0),
+                "distance": (pancake_r + blade_l + 0.03 - 0.01, pancake_r + blade_l + 0.03 + 0.01),
+            },
             {},
         ),
         # keep horizontal: (roll, =, 0, 0.05), (yaw, =, 0, 0.05); second object world
@@ -78,8 +91,8 @@ def expected_rows(kb):
             {"roll": (-0.05, 0.05), "yaw": (-0.05, 0.05)},
             {},
         ),
-        # lift: (height, >, 0.2, 0); world has no size
-        (("lift", "spatula", None), Linkage.CYLINDRICAL, {"height": (0.2 + spatula_h, INF)}, {}),
+        # lift: (height, >, 0.2, 0); world has no size; the spatula is sized by its blade
+        (("lift", "spatula", None), Linkage.CYLINDRICAL, {"height": (0.2 + blade_h, INF)}, {}),
         # flip: (roll, =, 0, 0.15), (yaw, =, 0.6π, 0.1)
         (
             ("flip", "spatula", None),
@@ -108,6 +121,7 @@ ROW_IDS = [
     "point-towards",
     "from-left",
     "under",
+    "under-supported",
     "over",
     "next-to",
     "horizontal",

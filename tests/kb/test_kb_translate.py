@@ -27,27 +27,43 @@ def constraint(kb, action, tool, obj, mode=Mode.MOVE):
 # -- interval arithmetic with sizes -----------------------------------------------------------
 def test_both_vertical_extents_count_above(kb):
     """'above by o' is bottom(obj1) >= top(obj2) + o: the tool's own height counts."""
+    pancake = constraint(kb, "over", "pancake", "oven").position_range("height")
+    blade = constraint(kb, "over", "spatula.blade", "oven").position_range("height")
+    diff = (kb.object("pancake").height - kb.object("spatula.blade").height) / 2
+    assert pancake.lo - blade.lo == pytest.approx(diff)
+    # a tool is sized by its acting part: the spatula by its blade, not its 3 cm overall height
     spatula = constraint(kb, "over", "spatula", "pancake").position_range("height")
     blade = constraint(kb, "over", "spatula.blade", "pancake").position_range("height")
-    diff = (kb.object("spatula").height - kb.object("spatula.blade").height) / 2
-    assert spatula.lo - blade.lo == pytest.approx(diff)
+    assert spatula.lo == pytest.approx(blade.lo)
     top_of_pancake = kb.object("pancake").height / 2
     bottom_of_blade = blade.lo - kb.object("spatula.blade").height / 2
     assert bottom_of_blade - top_of_pancake == pytest.approx(0.15)
 
 
 def test_below_means_top_of_tool_under_bottom_of_object(kb):
-    rng = constraint(kb, "under", "spatula.blade", "pancake").position_range("height")
+    rng = constraint(kb, "under", "spatula.blade", "oven").position_range("height")
     top_of_blade = rng.hi + kb.object("spatula.blade").height / 2
-    bottom_of_pancake = -kb.object("pancake").height / 2
-    assert top_of_blade == pytest.approx(bottom_of_pancake)
+    bottom_of_oven = -kb.object("oven").height / 2
+    assert top_of_blade == pytest.approx(bottom_of_oven)
     assert rng.lo == -INF
+
+
+def test_below_an_object_on_a_support_stops_at_the_support(kb):
+    """The pancake rests on the oven: the blade's bottom no lower than the oven's top (the
+    pancake's bottom), its centre no higher than the pancake's centre plane."""
+    rng = constraint(kb, "under", "spatula", "pancake").position_range("height")
+    bottom_of_blade = rng.lo - kb.object("spatula.blade").height / 2
+    assert bottom_of_blade == pytest.approx(-kb.object("pancake").height / 2)
+    assert rng.hi == pytest.approx(0.0)
 
 
 def test_equal_relates_centres_and_distance_has_no_extent(kb):
     c = constraint(kb, "next to", "spatula", "oven")
     assert c.position_range("height").lo == c.position_range("height").hi == 0.0
-    assert (c.position_range("distance").lo, c.position_range("distance").hi) == (0.03, 0.03)
+    # edge to edge: the blade's near edge 0.03 ± 0.01 m outside the oven's rim
+    edge = kb.object("oven").radius + kb.object("spatula.blade").length / 2
+    distance = c.position_range("distance")
+    assert (distance.lo, distance.hi) == (pytest.approx(edge + 0.02), pytest.approx(edge + 0.04))
 
 
 def test_radius_expression_uses_the_second_object(kb):

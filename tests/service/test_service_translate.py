@@ -38,13 +38,12 @@ def test_the_papers_designator_becomes_a_chain_under_the_pancake(client):
     weights = dict(zip(chain["axes"], chain["weights"], strict=True))
     assert weights["height"] == weights["distance"] == 1  # SPEC §3: move under
     assert weights["roll"] == weights["yaw"] == 0
-    # "under" with both vertical extents: top(blade) <= bottom(pancake) (SPEC §3)
+    # "under" a pancake resting on the oven: the blade between the oven's top and the
+    # pancake's centre plane (the ontology's support rule)
     objects = _objects(client)
     blade = objects["spatula.blade"]["sizes"]["height"]
     pancake = objects["pancake"]["sizes"]["height"]
-    height_hi = chain["positions"][2][1]
-    assert height_hi == pytest.approx(-(blade + pancake) / 2)
-    assert chain["positions"][2][0] is None  # unbounded below: null on the wire
+    assert chain["positions"][2] == [pytest.approx((blade - pancake) / 2), pytest.approx(0.0)]
     (source,) = chain["sources"]
     assert source["mode"] == "move"
 
