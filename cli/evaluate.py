@@ -54,6 +54,19 @@ def register(subparsers) -> None:
         default=1,
         help="worker processes (default 1; 0 = all cores)",
     )
+    parser.add_argument(
+        "--physics",
+        action="store_true",
+        help="replay every trial that reaches all steps in MuJoCo with a free-body pancake "
+        "and count the flips (evaluation/physics.py)",
+    )
+    parser.add_argument(
+        "--physics-plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="draw the MuJoCo replay of the nominal oven pose frame by frame",
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -78,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         trials=args.trials,
         seed=args.seed,
         seeds=args.seeds,
+        physics=args.physics,
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
@@ -121,6 +135,20 @@ def run(args: argparse.Namespace) -> int:
             title=format_table(evaluation).splitlines()[0],
         )
         print(f"plot: {args.plot}")
+    if args.physics_plot:
+        from symbolink.evaluation.physics_figure import nominal_replay, physics_frames_figure
+
+        result, reached = nominal_replay(translation, robot, scene)
+        steps = ", ".join(f"{k} {'ok' if v else 'failed'}" for k, v in reached.items())
+        verdict = "flipped" if result.flipped else "not flipped"
+        physics_frames_figure(
+            args.physics_plot,
+            result,
+            scene,
+            f"MuJoCo replay at the nominal oven pose ({choice.name}, mount "
+            f"{choice.mount.name}): {steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
+        )
+        print(f"physics plot: {args.physics_plot}")
     return EXIT_OK
 
 

@@ -17,6 +17,7 @@ and each trial seeds its own rank test.
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -50,6 +51,7 @@ class EvaluationConfig:
     pose_timeout: float = 20.0
     pose_tolerance: float = 0.01
     reference: str = "oven"
+    physics: bool = False
 
     def __post_init__(self) -> None:
         if self.trials < 1:
@@ -73,9 +75,13 @@ class TrialResult:
     pose: dict[str, bool]
     constraint_time: dict[str, float] = field(default_factory=dict)
     pose_time: dict[str, float] = field(default_factory=dict)
+    #: MuJoCo replay of the constraint-based motion (``--physics``, trials reaching all steps):
+    #: ``{"flipped": bool, "normal_z": float, "on_oven": bool}``; None when not replayed.
+    physics: dict[str, object] | None = None
 
     def to_wire(self) -> dict[str, object]:
         return {
+            "physics": self.physics,
             "seed": self.seed,
             "index": self.index,
             "offset": [round(v, 6) for v in self.offset],
@@ -152,7 +158,20 @@ class Evaluation:
                 "pose_targets": targets[self.config.seed],
                 "pose_targets_per_seed": {str(k): v for k, v in targets.items()},
             },
+            **({"physics": self.physics_summary()} if self.config.physics else {}),
             "per_trial": [t.to_wire() for t in self.trials],
+        }
+
+    def physics_summary(self) -> dict[str, object]:
+        """Of the trials whose constraint-based run reached all steps, how many flipped the
+        pancake in the MuJoCo replay (evaluation/physics.py)."""
+        from .physics import PhysicsParameters
+
+        replayed = [t.physics for t in self.trials if t.physics is not None]
+        return {
+            "trials_all_steps": len(replayed),
+            "flipped": sum(bool(p["flipped"]) for p in replayed),
+            "parameters": dataclasses.asdict(PhysicsParameters()),
         }
 
 
@@ -198,17 +217,40 @@ def _moved(scene: Scene, reference: str, offset: np.ndarray) -> Scene:
 
 
 def _run_steps(
-    steps: Sequence[ConstraintSet], robot: RobotModel, scene: Scene, options: ExecutionOptions
+    steps: Sequence[ConstraintSet],
+    robot: RobotModel,
+    scene: Scene,
+    options: ExecutionOptions,
+    samples: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> tuple[dict[str, bool], dict[str, float], list[np.ndarray]]:
+    """Run ``steps`` in sequence from the start configuration; with ``options.record_every``
+    set, append each step's ``(times [s] from the first step's start, q)`` to ``samples``."""
     q = start_configuration(robot, scene)
     reached, times, ends = {}, {}, []
+    elapsed = 0.0
     for index, step in enumerate(steps):
         report = execute_step(step, robot, scene, q, options, index)
         reached[step.name] = report.reached
         times[step.name] = report.time
         q = report.q_end
         ends.append(q)
+        if samples is not None and report.trajectory is not None:
+            samples.append((report.trajectory.times + elapsed, report.trajectory.q))
+            elapsed += report.time + options.dt
     return reached, times, ends
+
+
+def _physics(setup: _Setup, scene: Scene, samples: list[tuple[np.ndarray, np.ndarray]]):
+    from .physics import replay
+
+    times = np.concatenate([t for t, _ in samples])
+    q = np.concatenate([q for _, q in samples])
+    result = replay(setup.robot, scene, times, q)
+    return {
+        "flipped": result.flipped,
+        "normal_z": round(result.normal_z, 4),
+        "on_oven": result.on_oven,
+    }
 
 
 def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
@@ -218,7 +260,11 @@ def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
     offset = setup.offsets[seed][index]
     scene = _moved(setup.scene, config.reference, offset)
     rank_seed = seed * 1_000_003 + index
-    constraint_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=rank_seed)
+    constraint_options = ExecutionOptions(
+        step_timeout=config.constraint_timeout,
+        seed=rank_seed,
+        record_every=0.01 if config.physics else None,
+    )
     pose_options = ExecutionOptions(
         step_timeout=config.pose_timeout,
         linear_tolerance=config.pose_tolerance,
@@ -226,10 +272,23 @@ def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
         seed=rank_seed,
         rank_samples=0,
     )
-    c_reached, c_time, _ = _run_steps(setup.steps, setup.robot, scene, constraint_options)
+    samples: list[tuple[np.ndarray, np.ndarray]] = []
+    c_reached, c_time, _ = _run_steps(setup.steps, setup.robot, scene, constraint_options, samples)
     p_reached, p_time, _ = _run_steps(setup.pose_steps[seed], setup.robot, scene, pose_options)
+    physics = (
+        _physics(setup, scene, samples) if config.physics and all(c_reached.values()) else None
+    )
     offset_tuple = tuple(float(v) for v in offset)
-    return TrialResult(seed, index, offset_tuple, c_reached, p_reached, c_time, p_time)  # type: ignore[arg-type]
+    return TrialResult(
+        seed,
+        index,
+        offset_tuple,
+        c_reached,
+        p_reached,
+        c_time,
+        p_time,
+        physics,  # type: ignore[arg-type]
+    )
 
 
 def _pool_trial(task: tuple[int, int]) -> TrialResult:

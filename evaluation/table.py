@@ -40,4 +40,10 @@ def format_table(evaluation: Evaluation) -> str:
             f"{label:<26}"
             + "".join(f"{f'{100 * ci[c][0]:.0f}-{100 * ci[c][1]:.0f}':>10}" for c in cells)
         )
+    if config.physics:
+        physics = evaluation.physics_summary()
+        lines.append(
+            f"physics (MuJoCo replay): {physics['flipped']} of {physics['trials_all_steps']} "
+            "trials that reached all steps flipped the pancake"
+        )
     return "\n".join(lines) + "\n"
