@@ -67,6 +67,19 @@ def register(subparsers) -> None:
         metavar="FILE.png",
         help="draw the MuJoCo replay of the nominal oven pose frame by frame",
     )
+    parser.add_argument(
+        "--engine",
+        choices=("local", "ray"),
+        default="local",
+        help="where trials run: local process pool (default) or Ray tasks (needs the "
+        "[cluster] extra; docs/evaluation.md)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address for --engine ray (default: start a local Ray instance "
+        "with --jobs CPUs)",
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -82,7 +95,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from symbolink.controller import load_robot
     from symbolink.evaluation.figures import results_chart
-    from symbolink.evaluation.protocol import PAPER_RESULTS, parse_box
+    from symbolink.evaluation.protocol import PAPER_RESULTS, EvaluationError, parse_box
     from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
     from symbolink.evaluation.scenes import choose_scene, load_choice
     from symbolink.evaluation.table import format_table
@@ -96,6 +109,13 @@ def run(args: argparse.Namespace) -> int:
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
     translation = translate_file(args.plan or bundled_plan(), args)
+    engine = None
+    if args.engine == "ray":
+        from symbolink.evaluation.ray_engine import RayEngine
+
+        engine = RayEngine(args.address, config.jobs)
+    elif args.address is not None:
+        raise EvaluationError("--address needs --engine ray")
     choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
     robot, scene = load_choice(choice, load_robot(args.robot))
     bar = None
@@ -117,6 +137,7 @@ def run(args: argparse.Namespace) -> int:
             progress,
             scene_name=choice.name,
             tool_mount=choice.mount.to_wire(robot),
+            engine=engine,
         )
     finally:
         if bar is not None:
