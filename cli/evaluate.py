@@ -80,6 +80,12 @@ def register(subparsers) -> None:
         help="Ray cluster address for --engine ray (default: start a local Ray instance "
         "with --jobs CPUs)",
     )
+    parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="instead of one table: every tool mount x the boxes paper, released and a 0.6 m "
+        "cube (--box is ignored); --json and --plot get the sweep",
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -118,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
         raise EvaluationError("--address needs --engine ray")
     choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
     robot, scene = load_choice(choice, load_robot(args.robot))
+    if args.sweep:
+        return _sweep(args, translation, robot, scene, choice, config, engine)
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
@@ -154,6 +162,7 @@ def run(args: argparse.Namespace) -> int:
             len(evaluation.trials),
             evaluation.steps,
             title=format_table(evaluation).splitlines()[0],
+            intervals={c: evaluation.intervals(c) for c in ("constraint", "pose")},
         )
         print(f"plot: {args.plot}")
     if args.physics_plot:
@@ -170,6 +179,34 @@ def run(args: argparse.Namespace) -> int:
             f"{choice.mount.name}): {steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
         )
         print(f"physics plot: {args.physics_plot}")
+    return EXIT_OK
+
+
+def _sweep(args, translation, base_robot, scene, choice, config, engine) -> int:
+    from symbolink.controller import load_robot
+    from symbolink.evaluation.sweep import format_sweep, run_sweep, sweep_chart
+
+    rows = run_sweep(
+        translation,
+        load_robot(args.robot),  # unmounted: each row applies its own mount
+        scene,
+        config,
+        engine_for=lambda: engine,
+        scene_name=choice.name,
+    )
+    title = (
+        f"Mount sweep, scene {choice.name}: {config.trials} trials x {config.seeds} seeds per "
+        f"cell from seed {config.seed}"
+    )
+    sys.stdout.write(title + "\n" + format_sweep(rows))
+    if args.json:
+        data = {"scene": choice.name, "trials": config.trials, "seed": config.seed}
+        data |= {"seeds": config.seeds, "rows": rows}
+        _write_atomically(args.json, json.dumps(data, indent=2) + "\n")
+        print(f"json: {args.json}")
+    if args.plot:
+        sweep_chart(args.plot, rows, title)
+        print(f"plot: {args.plot}")
     return EXIT_OK
 
 

@@ -5,7 +5,7 @@ Matplotlib runs headless (Agg); every function writes one PNG and returns its pa
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -80,24 +80,33 @@ def results_chart(
     trials: int,
     steps: tuple[str, ...],
     title: str = "Workspace evaluation (Table I)",
+    intervals: Mapping[str, Mapping[str, Sequence[float]]] | None = None,
 ) -> Path:
-    """Bar chart: successes per step for both controllers, ours beside the paper's Table I."""
+    """Bar chart: success rate per step for both controllers (ours of ``trials``, with Wilson
+    95 % intervals when given), beside the paper's Table I (of 30)."""
     plt = _pyplot()
     series = [
-        ("constraint-based (ours)", results["constraint"], "tab:blue", None),
-        ("constraint-based (paper)", paper["constraint"], "tab:blue", "//"),
-        ("pose-based (ours)", results["pose"], "tab:orange", None),
-        ("pose-based (paper)", paper["pose"], "tab:orange", "//"),
+        ("constraint-based (ours)", "constraint", results["constraint"], trials, "tab:blue", None),
+        ("constraint-based (paper)", None, paper["constraint"], 30, "tab:blue", "//"),
+        ("pose-based (ours)", "pose", results["pose"], trials, "tab:orange", None),
+        ("pose-based (paper)", None, paper["pose"], 30, "tab:orange", "//"),
     ]
     x = np.arange(len(steps))
     width = 0.2
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
-    for k, (label, counts, color, hatch) in enumerate(series):
-        heights = [counts[s] for s in steps]
+    for k, (label, key, counts, n, color, hatch) in enumerate(series):
+        heights = np.array([100.0 * counts[s] / n for s in steps])
+        errors = None
+        if key is not None and intervals is not None:
+            lo = np.array([100.0 * intervals[key][s][0] for s in steps])
+            hi = np.array([100.0 * intervals[key][s][1] for s in steps])
+            errors = np.vstack((heights - lo, hi - heights))
         ax.bar(
             x + (k - 1.5) * width,
             heights,
             width,
+            yerr=errors,
+            capsize=2,
             label=label,
             color=color,
             alpha=0.45 if hatch else 0.9,
@@ -106,8 +115,9 @@ def results_chart(
             linewidth=0.4,
         )
     ax.set_xticks(x, steps)
-    ax.set_ylabel(f"successes (of {trials} ours / 30 paper)")
-    ax.set_title(title, fontsize=9)
+    ax.set_ylabel(f"success rate [%] (ours of {trials}, paper of 30)")
+    ax.set_ylim(0, 105)
+    ax.set_title(title, fontsize=8)
     ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.1), frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

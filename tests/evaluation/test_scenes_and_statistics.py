@@ -86,3 +86,19 @@ def test_seeds_multiply_trials_and_each_seed_has_its_own_targets(pancake_transla
     ci = evaluation.intervals("constraint")
     counts = evaluation.counts("constraint")
     assert ci["total"] == [round(v, 4) for v in wilson_interval(counts["total"], 8)]
+
+
+def test_sweep_has_one_row_per_mount_and_box(pancake_translation, robot, tmp_path):
+    from symbolink.evaluation.protocol import Box
+    from symbolink.evaluation.sweep import format_sweep, run_sweep, sweep_chart
+
+    _, scene = load_choice(choose_scene("paper"), robot)
+    config = EvaluationConfig(trials=1, constraint_timeout=5, pose_timeout=2)
+    boxes = {"tiny": Box((0.01, 0.01, 0.01))}
+    rows = run_sweep(pancake_translation, robot, scene, config, ("authors", "onaxis"), boxes)
+    assert [(r["mount"], r["box"]) for r in rows] == [("authors", "tiny"), ("onaxis", "tiny")]
+    for row in rows:
+        assert row["cells"] == 4
+        assert 0 <= row["constraint"]["total"] <= 4 and 0 <= row["pose"]["total"] <= 4
+    assert "authors" in format_sweep(rows)
+    assert sweep_chart(tmp_path / "s.png", rows, "t").stat().st_size > 5_000
