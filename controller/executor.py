@@ -36,7 +36,7 @@ from .errors import ControllerError
 from .joint_limits import JointLimitAvoidance, joint_limit_velocity
 from .linkage import linkage_values
 from .monitoring import ChainKey, StepMonitor, constraint_label
-from .rank_test import rank_conflict
+from .rank_conflict import rank_conflict
 from .report import (
     AxisReport,
     ChainReport,

@@ -41,6 +41,13 @@ WORLD = "world"
 
 BUNDLED_SCENE = "pancake.json"
 
+#: Largest coordinate [m] a scene may give (a kitchen is not a light year wide); larger numbers
+#: overflow when composed and are refused with the field's name.
+MAX_COORDINATE = 1e4
+
+#: Longest ``on`` chain (object on object on …) a scene may hold.
+MAX_SUPPORT_DEPTH = 1000
+
 
 # -- poses ------------------------------------------------------------------------------------
 class Pose(NamedTuple):
@@ -86,8 +93,12 @@ class Pose(NamedTuple):
         A quaternion whose norm is off by more than :data:`QUATERNION_TOLERANCE` is an error.
         """
         q = np.asarray(quaternion, dtype=float)
-        if q.shape != (4,) or not np.isfinite(q).all():
-            raise SceneError(f"{what}: a quaternion is four finite numbers [x, y, z, w], got {q}")
+        if q.shape != (4,) or not np.isfinite(q).all() or np.abs(q).max() > 2.0:
+            raise SceneError(
+                f"{what}: a unit quaternion is four finite numbers [x, y, z, w] of magnitude at "
+                f"most 1, got {q.tolist() if q.ndim == 1 else q}",
+                what=what,
+            )
         norm = float(np.linalg.norm(q))
         if abs(norm - 1.0) > QUATERNION_TOLERANCE:
             raise SceneError(
@@ -171,8 +182,12 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 def _position(position: Sequence[float], what: str) -> np.ndarray:
     p = np.asarray(position, dtype=float)
-    if p.shape != (3,) or not np.isfinite(p).all():
-        raise SceneError(f"{what}: a position is three finite numbers [m], got {p}")
+    if p.shape != (3,) or not np.isfinite(p).all() or np.abs(p).max() > MAX_COORDINATE:
+        raise SceneError(
+            f"{what}: a position is three finite numbers [m] within ±{MAX_COORDINATE:g}, got "
+            f"{p.tolist() if p.ndim == 1 else p}",
+            what=what,
+        )
     return p
 
 
@@ -261,8 +276,7 @@ class Scene:
                     f"objects: {', '.join(sorted(self.objects))}",
                     object=obj.name,
                 )
-        for name in self.objects:
-            self._check_acyclic(name)
+        self._check_acyclic()
         for contact in self.contacts:
             self._object(contact.object, f"contact surface {contact.name!r}")
 
@@ -275,23 +289,30 @@ class Scene:
         return tuple(sorted(names))
 
     def object_pose(self, name: str) -> Pose:
-        """World pose of object ``name`` (``world`` defaults to the identity when not listed)."""
+        """World pose of object ``name`` (``world`` defaults to the identity when not listed).
+
+        Resolved iteratively down the ``on`` chain (no recursion, linear in its depth).
+        """
         cached = self._resolved.get(name)
         if cached is not None:
             return cached
         if name == WORLD and WORLD not in self.objects:
-            pose = Pose.identity()
-        else:
-            obj = self._object(name)
-            if obj.parent is None:
+            return self._resolved.setdefault(name, Pose.identity())
+        chain = [self._object(name)]  # the object, then its parents up to a resolved one
+        while chain[-1].parent is not None and chain[-1].parent not in self._resolved:
+            chain.append(self.objects[chain[-1].parent])
+        top = chain[-1].parent
+        pose = None if top is None else self._resolved[top]
+        for obj in reversed(chain):
+            if pose is None:
                 pose = obj.pose
             else:
-                parent = self.object_pose(obj.parent)
-                pose = parent.compose(obj.pose)
-                if obj.gravity_aligned:
-                    pose = Pose(obj.pose.rotation, pose.translation)
-        self._resolved[name] = pose
-        return pose
+                placed = pose.compose(obj.pose)
+                pose = (
+                    Pose(obj.pose.rotation, placed.translation) if obj.gravity_aligned else placed
+                )
+            self._resolved[obj.name] = pose
+        return self._resolved[name]
 
     def robot_frame(self, tool: str) -> str:
         """The robot frame a symbolic tool frame maps to; unknown tools list the known ones."""
@@ -370,16 +391,31 @@ class Scene:
                 known=list(self.object_names),
             ) from None
 
-    def _check_acyclic(self, name: str) -> None:
-        seen = [name]
-        parent = self.objects[name].parent
-        while parent is not None:
-            if parent in seen:
-                raise SceneError(
-                    f"objects are on each other in a cycle: {' -> '.join([*seen, parent])}"
-                )
-            seen.append(parent)
-            parent = self.objects[parent].parent
+    def _check_acyclic(self) -> None:
+        """No object is (indirectly) on itself; one pass over every ``on`` chain, linear in the
+        number of objects, and chains deeper than :data:`MAX_SUPPORT_DEPTH` are refused."""
+        depth: dict[str, int] = {}  # finished objects: how many supports lie below them
+        for name in self.objects:
+            path: list[str] = []
+            on_path: set[str] = set()
+            current: str | None = name
+            while current is not None and current not in depth:
+                if current in on_path:
+                    cycle = [*path[path.index(current) :], current]
+                    raise SceneError(f"objects are on each other in a cycle: {' -> '.join(cycle)}")
+                path.append(current)
+                on_path.add(current)
+                current = self.objects[current].parent
+            below = -1 if current is None else depth[current]
+            for obj in reversed(path):
+                below += 1
+                depth[obj] = below
+                if below > MAX_SUPPORT_DEPTH:
+                    raise SceneError(
+                        f"object {obj!r} rests on a chain of {below} objects ('on'); at most "
+                        f"{MAX_SUPPORT_DEPTH} are supported",
+                        object=obj,
+                    )
 
 
 # -- the file format (pydantic at the edge) ---------------------------------------------------

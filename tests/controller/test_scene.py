@@ -203,3 +203,41 @@ def test_with_robot_replaces_the_mount(scene):
     assert other.q_start == (0.0,) * 7
     np.testing.assert_allclose(other.base.translation, np.zeros(3))
     assert scene.robot_frame("spatula.blade") == "spatula.blade"
+
+
+def _stack(depth):
+    objects = {"o0": {"position": [0, 0, 0]}}
+    for i in range(1, depth + 1):
+        objects[f"o{i}"] = {"on": f"o{i - 1}", "position": [0, 0, 0.001]}
+    return _minimal(**objects)
+
+
+def test_a_deep_support_chain_resolves_without_recursion():
+    scene = scene_from_dict(_stack(900))
+    _, position = scene.object_pose("o900")  # the top first: nothing resolved below it yet
+    assert position[2] == pytest.approx(0.9)
+    assert scene.object_pose("o450").translation[2] == pytest.approx(0.45)
+
+
+def test_a_chain_deeper_than_the_limit_is_a_clear_error():
+    with pytest.raises(SceneError, match="rests on a chain of 1001 objects"):
+        scene_from_dict(_stack(3200))
+
+
+def test_a_long_cycle_is_named():
+    objects = {f"o{i}": {"on": f"o{(i + 1) % 500}", "position": [0, 0, 0]} for i in range(500)}
+    with pytest.raises(SceneError, match=r"cycle: o0 -> o1 -> .* -> o499 -> o0"):
+        scene_from_dict(_minimal(**objects))
+
+
+@pytest.mark.parametrize(
+    "pose, match",
+    [
+        ({"position": [0, 0, 0], "quaternion": [1e308, 1e308, 0, 0]}, "magnitude at most 1"),
+        ({"position": [1e308, 0, 0]}, "within"),
+        ({"position": [0, 0, 1e5]}, "within"),
+    ],
+)
+def test_huge_numbers_in_poses_are_scene_errors(pose, match):
+    with pytest.raises(SceneError, match=match):
+        scene_from_dict(_minimal(box=pose))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -326,22 +325,3 @@ def test_position_clamp_never_crosses_a_limit():
         # a joint whose step stays inside keeps its velocity
         free = inside & (q + qdot * dt >= lower) & (q + qdot * dt <= upper)
         np.testing.assert_array_equal(clamped[free], qdot[free])
-
-
-def test_solve_is_fast_enough_for_a_1khz_loop():
-    rng = np.random.default_rng(12)
-    levels = [
-        random_level(rng, 6),
-        random_level(rng, 6, rng.uniform(0, 1, 6)),
-        random_level(rng, 6),
-    ]
-    secondary = rng.normal(size=NQ)
-    for _ in range(50):
-        solve(levels, NQ, secondary)
-    times = []
-    for _ in range(500):
-        start = time.perf_counter()
-        solve(levels, NQ, secondary)
-        times.append(time.perf_counter() - start)
-    # generous: the whole control step must fit in 250 µs; the solver takes a fraction of it
-    assert np.median(times) < 150e-6

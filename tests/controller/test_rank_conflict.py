@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from symbolink.controller.angles import ControllerInputError
-from symbolink.controller.rank_test import rank_conflict
+from symbolink.controller.rank_conflict import rank_conflict
 
 NQ = 7
 
