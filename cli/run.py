@@ -42,6 +42,18 @@ def register(subparsers) -> None:
         metavar="S",
         help="simulated seconds per step",
     )
+    parser.add_argument(
+        "--controller",
+        choices=("dls", "qp"),
+        default="dls",
+        help="dls: the paper's dead-zone damped least squares (default); qp: a lexicographic QP "
+        "with hard joint-limit and collision inequalities",
+    )
+    parser.add_argument(
+        "--no-collisions",
+        action="store_true",
+        help="no collision geometry (the paper's kinematic set-up): tools may pass through objects",
+    )
     parser.set_defaults(func=run)
 
 
@@ -50,7 +62,12 @@ def run(args: argparse.Namespace) -> int:
 
     translation = translate_file(args.plan or bundled_plan(), args)
     robot, scene = load_robot_and_scene(args)
-    options = ExecutionOptions(step_timeout=args.timeout, record_every=0.02 if args.plot else None)
+    options = ExecutionOptions(
+        step_timeout=args.timeout,
+        record_every=0.02 if args.plot else None,
+        mode=args.controller,
+        collisions=not args.no_collisions,
+    )
     report = execute(translation.steps, robot, scene, options)
     if args.plot:
         from symbolink.evaluation.figures import trajectory_figure
@@ -74,8 +91,25 @@ def _value(axis: str, value: float) -> str:
     return f"{value:+.4f} {unit}" if math.isfinite(value) else "nan"
 
 
+def _collision_lines(step) -> list[str]:
+    """The step's closest pairs (the three nearest) and every penetration."""
+    lines = []
+    if step.min_distances:
+        closest = ", ".join(
+            f"{d.first}-{d.second} {d.distance * 1000:+.1f} mm" for d in step.min_distances[:3]
+        )
+        lines.append(f"  closest: {closest}")
+    for p in step.penetrations:
+        lines.append(
+            f"  PENETRATION at {p.time:.2f} s: {p.first} {p.depth * 1000:.1f} mm inside {p.second}"
+        )
+    return lines
+
+
 def format_report(report, translation) -> str:
-    lines = [f"robot {report.robot}, scene {report.scene}, dt {report.dt} s"]
+    lines = [
+        f"robot {report.robot}, scene {report.scene}, dt {report.dt} s, controller {report.mode}"
+    ]
     for step in report.steps:
         status = "reached" if step.reached else f"NOT reached ({step.reason.value})"
         lines.append(f"step {step.name}: {status} after {step.time:.2f} s")
@@ -98,9 +132,12 @@ def format_report(report, translation) -> str:
             )
         for event in step.events:
             lines.append(f"  {event.kind} at {event.time:.2f} s: {event.message}")
+        lines += _collision_lines(step)
     if translation.ignored:
         lines.append("ignored instructions:")
         lines += [f"  {i.text.strip()[:70]}: {i.reason}" for i in translation.ignored]
     reached = sum(s.reached for s in report.steps)
-    lines.append(f"{reached} of {len(report.steps)} steps reached")
+    lines.append(
+        f"{reached} of {len(report.steps)} steps reached, {len(report.penetrations)} penetrations"
+    )
     return "\n".join(lines) + "\n"

@@ -31,22 +31,27 @@ import pinocchio as pin
 from symbolink.core import LINEAR_AXES, ConstraintSet, LinkageConstraint, Translation
 
 from .batch import ChainBatch
+from .collision import DamperParameters, link_name
 from .contact import SpringContact, chain_forces
+from .dampers import DistanceRecord
 from .errors import ControllerError
 from .joint_limits import JointLimitAvoidance, joint_limit_velocity
 from .linkage import linkage_values
-from .monitoring import ChainKey, StepMonitor, constraint_label
+from .monitoring import ChainKey, MonitorEvent, StepMonitor, constraint_label
 from .rank_conflict import rank_conflict
 from .report import (
     AxisReport,
     ChainReport,
     ExecutionReport,
     FailureReason,
+    PairDistance,
+    PenetrationReport,
     RankFinding,
     StepReport,
     Trajectory,
 )
 from .robot_model import RobotModel
+from .safe_command import MODES, SafeCommand
 from .scene import Pose, Scene
 from .solver import (
     TaskLevel,
@@ -77,6 +82,10 @@ class ExecutionOptions:
     * ``seed`` of the rank test's random configurations; ``rank_samples`` per step (0 = off);
       ``rank_tolerance`` its relative singular-value threshold.
     * ``record_every`` [s]: trajectory sampling period (None = no trajectory, 0 = every cycle).
+    * ``mode``: ``"dls"`` (the paper's dead-zone damped least squares, default) or ``"qp"``
+      (lexicographic QP with hard inequalities), see :mod:`.safe_command`.
+    * ``collisions``: check the robot's and the scene's shapes and keep distances with the
+      velocity dampers of ``dampers`` (:class:`~.collision.DamperParameters`).
     """
 
     dt: float = 0.005
@@ -98,8 +107,16 @@ class ExecutionOptions:
     rank_tolerance: float = 1e-6
     record_every: float | None = None
     force_margin: float = 1.0
+    mode: str = "dls"
+    collisions: bool = True
+    dampers: DamperParameters = field(default_factory=DamperParameters)
 
     def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ControllerError(
+                f"option mode must be one of {', '.join(MODES)}, got {self.mode!r}",
+                known=list(MODES),
+            )
         positive = {
             "dt": self.dt,
             "step_timeout": self.step_timeout,
@@ -319,6 +336,21 @@ class StepController:
         # the clamp can act away from the bands too when one cycle at full speed is longer
         self._clamp_always = not bool((opts.joint_limit_distance >= reach).all())
         self._states: tuple[ChainState, ...] | None = None
+        #: joint bounds and collision dampers (both modes); the chains' tools may touch their
+        #: objects (and what those rest on)
+        self.safety = SafeCommand(
+            robot,
+            scene,
+            opts.dt,
+            opts.dampers if opts.collisions else None,
+            tuple((scene.robot_frame(c.tool), c.object) for c in step.chains),
+            tuple(
+                (scene.robot_frame(c.tool), surface.object)
+                for c in step.chains
+                if c.has_force
+                for surface in scene.contacts
+            ),
+        )
 
     # -- one cycle ------------------------------------------------------------------------------
     def _kinematics(self, q: np.ndarray) -> None:
@@ -440,8 +472,28 @@ class StepController:
         limits. After the call, :attr:`states` and :attr:`complete` describe ``q``.
         """
         q = self._evaluate(q)
+        if self.options.mode == "qp":
+            return self._command_qp(q)
         if not self.fast:
-            return self._command_reference(q)
+            return self.safety.filter(q, self._command_reference(q), self._data)
+        return self.safety.filter(q, self._command_fast(q), self._data)
+
+    def _command_qp(self, q: np.ndarray) -> np.ndarray:
+        """The QP mode's cycle: the levels' weighted rows under the hard constraints."""
+        opts = self.options
+        self._fill_arrays()
+        weights = self._weights
+        levels = [
+            (weights[a:b, None] * self._jacobian[a:b], weights[a:b] * self._velocity[a:b])
+            for a, b in self._levels
+        ]
+        secondary = joint_limit_velocity(
+            q, self._q_lower, self._q_upper, opts.joint_limit_distance, opts.joint_limit_velocity
+        )
+        return self.safety.solve(q, levels, opts.damping, secondary, self._data)
+
+    def _command_fast(self, q: np.ndarray) -> np.ndarray:
+        """The DLS cycle's fused arithmetic (``fast=True``), before the collision dampers."""
         values = q.tolist()
         secondary, clamp = None, ()
         for value, (lower, upper) in zip(values, self._bands, strict=True):
@@ -706,6 +758,8 @@ def execute_step(
         )
     controller = StepController(step, robot, scene, opts)
     findings = controller.rank_test(np.random.default_rng((opts.seed, index)))
+    dampers = controller.safety.dampers
+    distances = None if dampers is None else DistanceRecord(dampers.collisions)
     extra = _MonitorAdapter(controller, monitor, scene, robot, base=scene.base)
 
     dt = opts.dt
@@ -723,6 +777,8 @@ def execute_step(
         qdot = controller.command(q)
         time = cycle * dt
         extra.observe(time, q)
+        if distances is not None:
+            distances.observe(time, controller.safety.distances)
         if record and cycle % period_cycles == 0:
             _sample(times, joints, values, time, q, controller)
         if controller.complete:
@@ -740,6 +796,7 @@ def execute_step(
     if record and (not times or times[-1] != cycle * dt):
         _sample(times, joints, values, cycle * dt, q, controller)
     records, events = monitor.finish()
+    events = events + _fallback_events(controller, dt)
     trajectory = None
     if record:
         trajectory = Trajectory(
@@ -762,6 +819,12 @@ def execute_step(
         q_start=q_start,
         q_end=q,
         trajectory=trajectory,
+        mode=opts.mode,
+        min_distances=_min_distances(controller, distances),
+        penetrations=tuple(
+            PenetrationReport(p.pair[0], p.pair[1], p.depth, p.time)
+            for p in (distances.penetrations if distances is not None else ())
+        ),
     )
 
 
@@ -792,11 +855,55 @@ def execute(
         reports.append(report)
         q = report.q_end
     return ExecutionReport(
-        robot=robot.name, scene=scene.name, dt=opts.dt, steps=tuple(reports), q_final=q.copy()
+        robot=robot.name,
+        scene=scene.name,
+        dt=opts.dt,
+        steps=tuple(reports),
+        q_final=q.copy(),
+        mode=opts.mode,
     )
 
 
 # -- helpers --------------------------------------------------------------------------------------
+def _min_distances(
+    controller: StepController, record: DistanceRecord | None
+) -> tuple[PairDistance, ...]:
+    """Per checked pair its smallest distance [m] over the step, closest first."""
+    if record is None or controller.safety.dampers is None:
+        return ()
+    pairs = controller.safety.dampers.collisions.pairs
+    found = [
+        PairDistance(link_name(p.first), link_name(p.second), p.kind, float(d), p.safety_distance)
+        for p, d in zip(pairs, record.minimum.tolist(), strict=True)
+    ]
+    return tuple(sorted(found, key=lambda d: d.distance))
+
+
+def _fallback_events(controller: StepController, dt: float) -> tuple[MonitorEvent, ...]:
+    """One event per run of consecutive cycles whose QP had no solution."""
+    events = []
+    last = None
+    for cycle, level in controller.safety.fallbacks:
+        if last is not None and cycle == last + 1:
+            last = cycle
+            continue
+        last = cycle
+        what = (
+            "no joint velocity satisfies the hard constraints: zero velocity"
+            if level == 0
+            else (
+                f"priority level {level} is infeasible under the hard constraints: the levels "
+                "above it are kept"
+            )
+        )
+        events.append(
+            MonitorEvent(
+                kind="fallback", constraint="controller", mode=None, time=cycle * dt, message=what
+            )
+        )
+    return tuple(events)
+
+
 def _sample(
     times: list[float],
     joints: list[np.ndarray],

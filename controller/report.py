@@ -132,6 +132,46 @@ class Trajectory:
         }
 
 
+@dataclass(frozen=True, slots=True)
+class PairDistance:
+    """The smallest signed distance [m] a checked pair had during a step (negative: inside).
+
+    ``kind`` ``"object"`` (robot against a scene object) or ``"self"``; ``safety_distance``
+    [m] the damper's d_s for the pair (smaller where the step intends contact).
+    """
+
+    first: str
+    second: str
+    kind: str
+    distance: float
+    safety_distance: float
+
+    @property
+    def pair(self) -> tuple[str, str]:
+        return (self.first, self.second)
+
+    def to_wire(self) -> dict[str, object]:
+        return {
+            "pair": [self.first, self.second],
+            "kind": self.kind,
+            "distance": _number(self.distance),
+            "safety_distance": self.safety_distance,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class PenetrationReport:
+    """Shape ``first`` was inside ``second`` by up to ``depth`` [m], from ``time`` [s]."""
+
+    first: str
+    second: str
+    depth: float
+    time: float
+
+    def to_wire(self) -> dict[str, object]:
+        return {"pair": [self.first, self.second], "depth": self.depth, "time": self.time}
+
+
 @dataclass(frozen=True, eq=False)
 class StepReport:
     """The outcome of one step (a :class:`symbolink.core.ConstraintSet`).
@@ -152,6 +192,14 @@ class StepReport:
     q_start: np.ndarray
     q_end: np.ndarray
     trajectory: Trajectory | None = None
+    mode: str = "dls"
+    min_distances: tuple[PairDistance, ...] = ()
+    penetrations: tuple[PenetrationReport, ...] = ()
+
+    @property
+    def min_distance(self) -> float | None:
+        """The smallest distance [m] of any checked pair (None: no pair checked)."""
+        return min((d.distance for d in self.min_distances), default=None)
 
     @property
     def rank_conflicts(self) -> tuple[RankFinding, ...]:
@@ -172,6 +220,10 @@ class StepReport:
             "conflicts": [c.to_wire() for c in self.conflicts],
             "q_start": _vector(self.q_start),
             "q_end": _vector(self.q_end),
+            "controller": self.mode,
+            "min_distance": None if self.min_distance is None else _number(self.min_distance),
+            "min_distances": [d.to_wire() for d in self.min_distances],
+            "penetrations": [p.to_wire() for p in self.penetrations],
         }
         if self.trajectory is not None:
             wire["trajectory"] = self.trajectory.to_wire()
@@ -187,6 +239,12 @@ class ExecutionReport:
     dt: float
     steps: tuple[StepReport, ...]
     q_final: np.ndarray
+    mode: str = "dls"
+
+    @property
+    def penetrations(self) -> tuple[PenetrationReport, ...]:
+        """Every step's penetrations, in order."""
+        return tuple(p for s in self.steps for p in s.penetrations)
 
     @property
     def reached(self) -> bool:
@@ -201,7 +259,9 @@ class ExecutionReport:
             "robot": self.robot,
             "scene": self.scene,
             "dt": self.dt,
+            "controller": self.mode,
             "reached": self.reached,
+            "penetrations": len(self.penetrations),
             "steps": [s.to_wire() for s in self.steps],
             "q_final": _vector(self.q_final),
         }

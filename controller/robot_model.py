@@ -63,6 +63,8 @@ class RobotModel:
     * ``q_lower``, ``q_upper``: joint position limits [rad] or [m], from the URDF.
     * ``velocity_limit``: joint velocity limits [rad/s] or [m/s], from the URDF.
     * ``base``: world placement of the robot's base (identity unless mounted by a scene).
+    * ``geometry``: the collision geometry of the URDF's ``<collision>`` elements (Pinocchio
+      ``GeometryModel``, shapes checked by coal); empty when the URDF has none.
 
     ``data`` is a scratch buffer reused by every query (not thread-safe: use one
     :class:`RobotModel` per thread, see :meth:`copy`).
@@ -72,6 +74,7 @@ class RobotModel:
     name: str
     source: str
     base: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    geometry: pin.GeometryModel = field(default_factory=pin.GeometryModel, repr=False)
     data: pin.Data = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -118,11 +121,12 @@ class RobotModel:
             self.name,
             self.source,
             pin.SE3(np.asarray(rotation, float), np.asarray(translation, float)),
+            self.geometry,
         )
 
     def copy(self) -> RobotModel:
         """An independent copy (own scratch data), e.g. for another thread."""
-        return RobotModel(self.model, self.name, self.source, self.base)
+        return RobotModel(self.model, self.name, self.source, self.base, self.geometry)
 
     # -- queries ---------------------------------------------------------------------------------
     def frame_id(self, name: str) -> int:
@@ -225,10 +229,39 @@ def load_robot(
         raise RobotModelError(
             f"cannot read robot file {str(path)!r}: {error}", path=str(path)
         ) from None
+    geometry = _collision_geometry(model, path)
     if locked_joints:
-        model = _lock_joints(model, tuple(locked_joints), locked_values, str(path))
+        model, geometry = _lock_joints(
+            model, geometry, tuple(locked_joints), locked_values, str(path)
+        )
     _check_joints(model, str(path))
-    return RobotModel(model, model.name, str(path))
+    return RobotModel(model, model.name, str(path), geometry=geometry)
+
+
+def _collision_geometry(model: pin.Model, path: Path) -> pin.GeometryModel:
+    """The URDF's ``<collision>`` shapes; meshes are looked up next to the file and in the
+    installed example-robot-data share directory (``package://`` URIs), and replaced by their
+    convex hulls (conservative, and coal's distance on convex shapes is exact and fast)."""
+    package_dirs = [str(path.parent)]
+    try:
+        share = importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")
+        package_dirs.append(str(Path(str(share)) / "share"))
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - a dependency
+        pass
+    try:
+        geometry = pin.buildGeomFromUrdf(
+            model, str(path), pin.GeometryType.COLLISION, package_dirs=package_dirs
+        )
+    except (RuntimeError, ValueError) as error:
+        raise RobotModelError(
+            f"cannot read the collision geometry of {str(path)!r}: {error}", path=str(path)
+        ) from None
+    for item in geometry.geometryObjects:
+        mesh = item.geometry
+        if hasattr(mesh, "buildConvexHull"):
+            mesh.buildConvexHull(True, "Qt")
+            item.geometry = mesh.convex
+    return geometry
 
 
 def _check_urdf_xml(path: Path) -> None:
@@ -277,8 +310,12 @@ def load_panda() -> RobotModel:
 
 
 def _lock_joints(
-    model: pin.Model, names: tuple[str, ...], values: Sequence[float] | None, source: str
-) -> pin.Model:
+    model: pin.Model,
+    geometry: pin.GeometryModel,
+    names: tuple[str, ...],
+    values: Sequence[float] | None,
+    source: str,
+) -> tuple[pin.Model, pin.GeometryModel]:
     known = [n for n in model.names[1:]]
     ids = []
     for name in names:
@@ -298,7 +335,7 @@ def _lock_joints(
             raise RobotModelError(f"cannot lock multi-dimensional joint {model.names[jid]!r}")
         if values is not None:
             reference[joint.idx_q] = float(values[k])
-    return pin.buildReducedModel(model, ids, reference)
+    return pin.buildReducedModel(model, geometry, ids, reference)
 
 
 def _check_joints(model: pin.Model, source: str) -> None:

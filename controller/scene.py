@@ -195,9 +195,10 @@ def _position(position: Sequence[float], what: str) -> np.ndarray:
 @dataclass(frozen=True, slots=True)
 class Shape:
     """An object's extent in its own frame (centred): a ``cylinder`` (``radius``, ``height``
-    along z) or a ``box`` (``size`` = x, y, z edge lengths). All in [m]."""
+    along z), a ``box`` (``size`` = x, y, z edge lengths) or a ``sphere`` (``radius``). All in
+    [m]. The collision checker uses it as the object's geometry."""
 
-    kind: Literal["cylinder", "box"]
+    kind: Literal["cylinder", "box", "sphere"]
     radius: float = 0.0
     height: float = 0.0
     size: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -205,6 +206,8 @@ class Shape:
     def to_wire(self) -> dict[str, object]:
         if self.kind == "cylinder":
             return {"kind": "cylinder", "radius": self.radius, "height": self.height}
+        if self.kind == "sphere":
+            return {"kind": "sphere", "radius": self.radius}
         return {"kind": "box", "size": list(self.size)}
 
 
@@ -254,6 +257,8 @@ class Scene:
     * ``q_start``: start configuration [rad] (None: the robot's neutral configuration).
     * ``tool_frames``: symbolic tool frame → robot frame name.
     * ``objects``: by name; poses are resolved through their parents by :meth:`object_pose`.
+    * ``allowed_collisions``: pairs of names (robot collision geometries by link name, or scene
+      objects) the collision checker leaves out, besides adjacent links.
     """
 
     name: str
@@ -264,6 +269,7 @@ class Scene:
     contacts: tuple[ContactSurface, ...] = ()
     description: str = ""
     source: str = ""
+    allowed_collisions: tuple[tuple[str, str], ...] = ()
     _resolved: dict[str, Pose] = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -447,12 +453,19 @@ class _PoseFile(_Strict):
 
 
 class _ShapeFile(_Strict):
-    kind: Literal["cylinder", "box"]
+    kind: Literal["cylinder", "box", "sphere"]
     radius: float | None = None
     height: float | None = None
     size: _Vec3 | None = None
 
     def shape(self, what: str) -> Shape:
+        sizes = [v for v in (self.radius, self.height, *(self.size or ())) if v is not None]
+        if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in sizes):
+            raise SceneError(f"{what}: shape sizes must be finite and at most {MAX_COORDINATE:g} m")
+        if self.kind == "sphere":
+            if self.radius is None or self.radius <= 0:
+                raise SceneError(f"{what}: a sphere needs radius > 0 [m]")
+            return Shape("sphere", radius=self.radius)
         if self.kind == "cylinder":
             if self.radius is None or self.height is None or self.radius <= 0 or self.height <= 0:
                 raise SceneError(f"{what}: a cylinder needs radius > 0 and height > 0 [m]")
@@ -491,6 +504,7 @@ class _SceneFile(_Strict):
     robot: _RobotFile
     objects: dict[str, _ObjectFile]
     contacts: list[_ContactFile] = []
+    allowed_collisions: list[tuple[str, str]] = []
 
 
 def bundled_scene_path() -> Path:
@@ -577,4 +591,5 @@ def _build(parsed: _SceneFile, source: str) -> Scene:
         contacts=tuple(contacts),
         description=parsed.description,
         source=source,
+        allowed_collisions=tuple((a, b) for a, b in parsed.allowed_collisions),
     )

@@ -30,7 +30,9 @@ def relative_values(
     the controller will measure.
     """
     probe = ConstraintSet.build("probe", [LinkageConstraint.free(linkage, tool, reference)])
-    controller = StepController(probe, robot, scene, ExecutionOptions(rank_samples=0))
+    controller = StepController(
+        probe, robot, scene, ExecutionOptions(rank_samples=0, collisions=False)
+    )
     return np.array(controller.evaluate(np.asarray(q, dtype=float))[0].values)
 
 

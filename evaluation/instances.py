@@ -107,6 +107,7 @@ def check_reachable(
         linear_tolerance=tolerance,
         angular_tolerance=tolerance,
         rank_samples=0,
+        collisions=False,  # the paper's protocol is kinematic: no collision geometry
     )
     q0 = start_configuration(robot, scene)
     marked = []

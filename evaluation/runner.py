@@ -180,8 +180,12 @@ def _trial(index: int) -> TrialResult:
     offset = setup.offsets[index]
     scene = _moved(setup.scene, config.reference, offset)
     seed = config.seed * 1_000_003 + index
-    constraint_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=seed)
+    # the paper's protocol is kinematic: no collision geometry (collisions=False)
+    constraint_options = ExecutionOptions(
+        step_timeout=config.constraint_timeout, seed=seed, collisions=False
+    )
     pose_options = ExecutionOptions(
+        collisions=False,
         step_timeout=config.pose_timeout,
         linear_tolerance=config.pose_tolerance,
         angular_tolerance=config.pose_tolerance,
@@ -212,7 +216,9 @@ def run_evaluation(
         )
 
     # The pose-based targets: one constraint-based trial at the nominal pose.
-    nominal_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=config.seed)
+    nominal_options = ExecutionOptions(
+        step_timeout=config.constraint_timeout, seed=config.seed, collisions=False
+    )
     _, _, ends = _run_steps(steps, robot, scene, nominal_options)
     targets = {
         step.name: relative_values(q, robot, scene, linkage, tool, config.reference)

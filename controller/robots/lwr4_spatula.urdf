@@ -25,6 +25,11 @@
                    blade's flat face (= flange x), y = z cross x (= -flange y)
     spatula.blade  the blade centre, 0.25 m further along x, same orientation as `spatula`
   With this convention roll = yaw = 0 of the virtual linkage means the blade lies horizontal.
+
+  Collision geometry (<collision>, read by Pinocchio's GeometryModel and checked with coal): the
+  links' cylinders as drawn, a sphere at the wrist, the hand as a cylinder around the handle's
+  end, the handle (radius 0.012 m) and the blade as a 0.10 x 0.08 x 0.003 m box (the ontology's
+  spatula.blade: 3 mm thick).
 -->
 <robot name="lwr4_spatula">
   <link name="lwr_base_link">
@@ -37,6 +42,10 @@
       <origin xyz="0 0 0.055" rpy="0 0 0"/>
       <geometry><cylinder radius="0.07" length="0.11"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.055" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.11"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a1" type="revolute">
@@ -56,6 +65,10 @@
       <origin xyz="0 0 0.10" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.2005"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.10" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2005"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a2" type="revolute">
@@ -75,6 +88,10 @@
       <origin xyz="0 0 0.10" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.20"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.10" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.20"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a3" type="revolute">
@@ -94,6 +111,10 @@
       <origin xyz="0 0 0.10" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.20"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.10" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.20"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a4" type="revolute">
@@ -113,6 +134,10 @@
       <origin xyz="0 0 0.10" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.20"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.10" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.20"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a5" type="revolute">
@@ -132,6 +157,10 @@
       <origin xyz="0 0 0.095" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.19"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.095" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.19"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a6" type="revolute">
@@ -150,6 +179,9 @@
     <visual>
       <geometry><sphere radius="0.06"/></geometry>
     </visual>
+    <collision>
+      <geometry><sphere radius="0.06"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_a7" type="revolute">
@@ -169,6 +201,10 @@
       <origin xyz="0 0 0.039" rpy="0 0 0"/>
       <geometry><cylinder radius="0.04" length="0.078"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.039" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.078"/></geometry>
+    </collision>
   </link>
 
   <joint name="lwr_flange_joint" type="fixed">
@@ -176,7 +212,13 @@
     <child link="lwr_flange"/>
     <origin xyz="0 0 0.078" rpy="0 0 0"/>
   </joint>
-  <link name="lwr_flange"/>
+  <link name="lwr_flange">
+    <!-- the hand closed around the handle (collision only): 0.10 m out of the flange -->
+    <collision>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.10"/></geometry>
+    </collision>
+  </link>
 
   <!-- the hand closed around the handle: grip 0.08 m out of the flange; spatula x = flange z,
        spatula z = flange x (rpy below is that rotation) -->
@@ -195,6 +237,10 @@
       <origin xyz="0.10 0 0" rpy="0 1.57079632679490 0"/>
       <geometry><cylinder radius="0.012" length="0.20"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.10 0 0" rpy="0 1.57079632679490 0"/>
+      <geometry><cylinder radius="0.012" length="0.20"/></geometry>
+    </collision>
   </link>
 
   <joint name="spatula_blade_joint" type="fixed">
@@ -206,5 +252,8 @@
     <visual>
       <geometry><box size="0.10 0.08 0.003"/></geometry>
     </visual>
+    <collision>
+      <geometry><box size="0.10 0.08 0.003"/></geometry>
+    </collision>
   </link>
 </robot>

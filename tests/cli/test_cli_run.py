@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from symbolink.cli.main import main
 from symbolink.controller import load_scene
 from symbolink.evaluation.instances import project
@@ -12,7 +13,7 @@ from symbolink.evaluation.instances import project
 
 def test_run_reaches_every_pancake_step_and_reports_axes(capsys, tmp_path):
     plot = tmp_path / "run.png"
-    assert main(["run", "--plot", str(plot)]) == 0
+    assert main(["run", "--plot", str(plot), "--no-collisions"]) == 0
     out = capsys.readouterr().out
     for step in ("approach", "under", "lift", "flip"):
         assert f"step {step}: reached" in out
@@ -22,7 +23,7 @@ def test_run_reaches_every_pancake_step_and_reports_axes(capsys, tmp_path):
 
 
 def test_run_json_has_steps_events_and_final_values(capsys):
-    assert main(["run", "--json"]) == 0
+    assert main(["run", "--json", "--no-collisions"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert [s["name"] for s in report["steps"]] == ["approach", "under", "lift", "flip"]
     flip = report["steps"][3]
@@ -31,6 +32,23 @@ def test_run_json_has_steps_events_and_final_values(capsys):
     yaw = next(a for a in world["axes"] if a["axis"] == "yaw")
     assert abs(yaw["value"] - 0.6 * np.pi) < 0.1 + 0.05
     assert report["ignored"] == []
+
+
+@pytest.mark.parametrize("controller", ["dls", "qp"])
+def test_run_with_collisions_enters_no_object_and_shows_distances(controller, capsys):
+    # the ontology's 'next to' and 'under' put the blade inside the pancake and the oven: with
+    # geometry those two steps time out (exit 1), and nothing enters anything
+    assert main(["run", "--json", "--timeout", "2", "--controller", controller]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["controller"] == controller and report["penetrations"] == 0
+    assert [s["reached"] for s in report["steps"]] == [False, False, True, True]
+    under = report["steps"][1]
+    assert under["penetrations"] == [] and under["min_distance"] > 0
+    assert {tuple(d["pair"]) for d in under["min_distances"]} >= {("spatula.blade", "pancake")}
+    assert main(["run", "--timeout", "1", "--controller", controller]) == 1
+    out = capsys.readouterr().out
+    assert f"controller {controller}" in out and "closest: " in out
+    assert "2 of 4 steps reached, 0 penetrations" in out
 
 
 def test_unsatisfiable_step_times_out_and_exits_1(tmp_path, capsys):

@@ -2,12 +2,24 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from symbolink.controller import ExecutionOptions, StepController, execute
 from symbolink.controller.contact import SpringContact, chain_forces, tool_force
 from symbolink.controller.scene import ContactSurface, Pose
 from symbolink.core import ConstraintSet, Linkage, Mode
+
+
+@pytest.fixture(scope="module")
+def scene(scene):
+    """The pancake scene without the pancake's shape: these tests press the blade onto the
+    bare oven top (the spring contact), where the pancake would be in the way."""
+    objects = dict(scene.objects)
+    objects["pancake"] = replace(objects["pancake"], shape=None)
+    return replace(scene, objects=objects)
+
 
 CYL = Linkage.CYLINDRICAL
 
@@ -82,7 +94,9 @@ def _start_above_the_oven(chain, robot, scene, height=(0.06, 0.07), tolerance=0.
         {"height": height, "distance": (0.08, 0.12)},
     )
     level = chain(CYL, "world", {"roll": (-0.02, 0.02), "yaw": (-0.02, 0.02)})
-    options = ExecutionOptions(linear_tolerance=tolerance)
+    # the blade 1-2 cm over the oven puts the straight handle's underside (radius 12 mm) within
+    # the 10 mm safety distance of the collision dampers: this set-up runs without them
+    options = ExecutionOptions(linear_tolerance=tolerance, collisions=False)
     report = execute([ConstraintSet.build("above", [above, level])], robot, scene, options)
     assert report.reached
     return report.q_final

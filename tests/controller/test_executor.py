@@ -60,9 +60,11 @@ def test_convergence_from_random_starts(make_chain, robot, scene):
 
 
 def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, scene):
-    report = execute(make_pancake_steps(), robot, scene)
+    # without geometry (the paper's kinematic set-up) every step is reached
+    report = execute(make_pancake_steps(), robot, scene, ExecutionOptions(collisions=False))
     assert [s.name for s in report.steps] == ["approach", "under", "lift", "flip"]
     assert report.reached, [(s.name, s.reason) for s in report.steps]
+    assert report.to_wire()["steps"][0]["min_distances"] == []
     _, over_oven = _blade_in(robot, scene, report.q_final, "oven")
     assert over_oven[2] > 0.15 - 0.015  # keep over: height > 0.15 above the oven's centre
     assert np.hypot(over_oven[0], over_oven[1]) < 0.15 + 0.015
@@ -71,10 +73,37 @@ def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, s
     assert rotation[2, 2] == pytest.approx(math.cos(0.6 * math.pi), abs=0.15)
 
 
+@pytest.mark.parametrize("mode", ["dls", "qp"])
+def test_with_collisions_no_pancake_step_enters_an_object(mode, make_pancake_steps, robot, scene):
+    """'under' asks for the blade 5-20 mm below the pancake's centre, i.e. inside the oven (its
+    top is 5 mm below that centre): with geometry the dampers stop the blade above the oven
+    and the step times out; the others are reached. No shape ever enters another."""
+    options = ExecutionOptions(mode=mode, step_timeout=4.0)
+    report = execute(make_pancake_steps(), robot, scene, options)
+    reached = {s.name: s.reached for s in report.steps}
+    assert reached == {"approach": True, "under": False, "lift": True, "flip": True}
+    assert report.penetrations == ()
+    under = report.step("under")
+    blade_oven = next(d for d in under.min_distances if d.pair == ("spatula.blade", "oven"))
+    # the blade may touch the oven (contact distance 1 mm) and came close; the straight
+    # handle (12 mm radius, not allowed to touch) is what holds the spatula up: some pair
+    # ends at its safety distance, none below it
+    assert blade_oven.safety_distance == pytest.approx(0.001)
+    assert 0.0 < blade_oven.distance < 0.03
+    closest = min(under.min_distances, key=lambda d: d.distance - d.safety_distance)
+    assert closest.distance - closest.safety_distance < 2e-3
+    assert all(d.distance >= d.safety_distance - 1e-3 for d in under.min_distances)
+    wire = report.to_wire()
+    assert wire["controller"] == mode and wire["penetrations"] == 0
+    assert wire["steps"][1]["min_distances"][0]["distance"] == pytest.approx(
+        under.min_distances[0].distance
+    )
+
+
 def test_moved_oven_is_still_handled(make_pancake_steps, robot, scene):
     position = scene.object_pose("oven").translation + np.array([0.1, 0.1, -0.15])
     moved = scene.with_object_pose("oven", Pose.from_rpy(position, [0, 0, 0.4]))
-    report = execute(make_pancake_steps(), robot, moved)
+    report = execute(make_pancake_steps(), robot, moved, ExecutionOptions(collisions=False))
     assert report.reached, [(s.name, s.reason) for s in report.steps]
 
 

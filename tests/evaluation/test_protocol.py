@@ -25,7 +25,7 @@ from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
 def test_nominal_pose_reaches_all_four_steps(pancake_translation, robot, scene):
     q = start_configuration(robot, scene)
     for index, step in enumerate(pancake_translation.steps):
-        report = execute_step(step, robot, scene, q, ExecutionOptions(), index)
+        report = execute_step(step, robot, scene, q, ExecutionOptions(collisions=False), index)
         assert report.reached, f"{step.name} not reached at the nominal pose"
         q = report.q_end
 
@@ -34,7 +34,7 @@ def test_nominal_pose_reaches_all_four_steps(pancake_translation, robot, scene):
 def test_every_corner_of_both_boxes_reaches_all_steps(box, pancake_translation, robot, scene):
     nominal = scene.object_pose("oven")
     half = np.asarray(box.size) / 2
-    options = ExecutionOptions(rank_samples=0)
+    options = ExecutionOptions(rank_samples=0, collisions=False)
     for signs in itertools.product((-1, 1), repeat=3):
         offset = np.asarray(box.offset) + half * signs
         moved = scene.with_object_pose(
@@ -56,7 +56,7 @@ def test_small_evaluation_records_targets_and_is_deterministic(pancake_translati
     # The pose-based targets are what the constraint-based run reached at the nominal pose.
     q = start_configuration(robot, scene)
     for index, step in enumerate(pancake_translation.steps):
-        q = execute_step(step, robot, scene, q, ExecutionOptions(), index).q_end
+        q = execute_step(step, robot, scene, q, ExecutionOptions(collisions=False), index).q_end
         measured = relative_values(q, robot, scene, first.linkage, first.tool, "oven")
         np.testing.assert_allclose(first.pose_targets[step.name], measured, atol=1e-5)
     # Every trial's oven is inside the box.

@@ -1,0 +1,116 @@
+"""The hard constraints of a control cycle: joint limits and collision dampers, in both modes.
+
+* ``mode="dls"`` (the default, the paper's controller): the dead-zone damped least-squares
+  command is kept when it satisfies every collision damper; otherwise it is replaced by the
+  closest joint velocity that satisfies them and the joint bounds (:func:`.qp.project`), so the
+  dampers act as the highest priority above the task hierarchy.
+* ``mode="qp"``: the task levels are solved by :func:`.qp.solve_lexicographic` under the same
+  hard constraints.
+
+Bounds per joint [rad/s]: ``max(−v_max, (q_lo − q)/dt) <= q̇ <= min(v_max, (q_hi − q)/dt)``.
+A QP without solution falls back (zero velocity, or the last feasible level's solution) and the
+cycle is recorded in :attr:`SafeCommand.fallbacks`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from .collision import CollisionModel, DamperParameters
+from .dampers import CollisionDampers
+from .qp import HardConstraints, project, solve_lexicographic
+from .robot_model import RobotModel
+from .scene import Scene
+
+#: The controller modes: the paper's dead-zone DLS (default) and the lexicographic QP.
+MODES = ("dls", "qp")
+
+#: Slack [m/s] within which a command is taken to satisfy a damper already.
+_DAMPER_SLACK = 1e-12
+
+
+class SafeCommand:
+    """Hard constraints of one step: ``contacts`` = (robot frame, object) pairs it may touch,
+    ``compliant`` = pairs left to the spring contact model (see :class:`.CollisionModel`).
+
+    ``dampers`` None: no collision checking (a robot without ``<collision>`` shapes, or
+    collisions switched off).
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        scene: Scene,
+        dt: float,
+        parameters: DamperParameters | None,
+        contacts: tuple[tuple[str, str], ...] = (),
+        compliant: tuple[tuple[str, str], ...] = (),
+    ) -> None:
+        self._q_lower = robot.q_lower
+        self._q_upper = robot.q_upper
+        self._v_max = robot.velocity_limit
+        self._inverse_dt = 1.0 / dt
+        self.dampers: CollisionDampers | None = None
+        if parameters is not None and robot.geometry.ngeoms:
+            model = CollisionModel(robot, scene, parameters, contacts, compliant)
+            if model.pairs:
+                self.dampers = CollisionDampers(model, robot.model)
+        nq = robot.nq
+        self._no_rows = (np.zeros((0, nq)), np.zeros(0))
+        #: (cycle, level) of every cycle whose QP had no solution (level 0 = nothing feasible)
+        self.fallbacks: list[tuple[int, int]] = []
+        self.cycle = 0
+
+    def hard(self, q: np.ndarray, data: pin.Data, measured: bool = False) -> HardConstraints:
+        """Bounds at ``q`` and the dampers of the pairs within their influence distance."""
+        lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
+        upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
+        rows, limits = self._no_rows
+        dampers = self.dampers
+        if dampers is not None:
+            if not measured:
+                dampers.measure(data)
+            if dampers.active:
+                rows, limits = dampers.rows(data)
+        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
+
+    def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
+        """The DLS command ``qdot`` [rad/s] (already within the bounds) made to satisfy the
+        dampers: unchanged when it does, else projected (:func:`.qp.project`)."""
+        self.cycle += 1
+        dampers = self.dampers
+        if dampers is None:
+            return qdot
+        dampers.measure(data)
+        if not dampers.active:
+            return qdot
+        hard = self.hard(q, data, measured=True)
+        if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
+            return qdot
+        result = project(qdot, hard)
+        if not result.feasible:
+            self.fallbacks.append((self.cycle - 1, 0))
+        return result.velocity
+
+    def solve(
+        self,
+        q: np.ndarray,
+        levels: Sequence[tuple[np.ndarray, np.ndarray]],
+        damping: float,
+        secondary: np.ndarray | None,
+        data: pin.Data,
+    ) -> np.ndarray:
+        """The QP mode's command [rad/s] for the weighted ``levels`` ``(W J, W ẏ)``."""
+        self.cycle += 1
+        result = solve_lexicographic(levels, self.hard(q, data), damping, secondary)
+        if not result.feasible:
+            self.fallbacks.append((self.cycle - 1, result.level or 0))
+        return result.velocity
+
+    @property
+    def distances(self) -> np.ndarray:
+        """Signed distances [m] of the checked pairs at the last cycle (empty: none checked)."""
+        return self.dampers.distances if self.dampers is not None else np.zeros(0)
