@@ -17,7 +17,12 @@ chains weight five rows), its default configuration and velocity limits, damping
 
 Timing: ``time.perf_counter_ns`` per call, after warm-up, with the garbage collector frozen
 and disabled during sampling (as a real-time loop would), on the machine ``make bench`` runs
-on. Targets: ours <= 0.5x Pink's median, p99 <= 2x median, p99.9 <= 250 µs. Last line: JSON.
+on. Both of ours check collisions (the default): every cycle coal's distances of all checked
+pairs (``collision_pairs``), dampers where a pair is close. ``qp_us``: the QP mode
+(lexicographic QP through qpsolvers/daqp, hard bounds and dampers) on the same configurations.
+``mink_us`` is null: mink is not installed here (it needs MuJoCo and an MJCF model).
+Targets: ours (DLS) <= 0.35x Pink's median, p99 <= 2x median, p99.9 <= 100 µs;
+``ratio_qp_pink`` <= 1.0. Last line: JSON.
 """
 
 from __future__ import annotations
@@ -150,6 +155,13 @@ def main() -> int:
         controller.command(q)
         pink_step(q)
     ours = time_calls(controller.command, timed)
+    # the QP mode on the same step and configurations, collision pairs included
+    qp_controller = StepController(step, robot, scene, ExecutionOptions(mode="qp"))
+    for q in warm:
+        qp_controller.command(q)
+    qp = time_calls(qp_controller.command, timed)
+    dampers = controller.safety.dampers
+    collision_pairs = 0 if dampers is None else dampers.size
     failures[0] = 0
     theirs = time_calls(pink_step, timed)
     pink_failures = failures[0]
@@ -169,6 +181,7 @@ def main() -> int:
         "ours (StepController.command)": percentiles(ours),
         f"  no joint in a band ({(~in_band).mean():.0%})": percentiles(ours[~in_band]),
         f"  some joint in a band ({in_band.mean():.0%})": percentiles(ours[in_band]),
+        "ours, QP mode (lexicographic, daqp)": percentiles(qp),
         "pink update + solve_ik (daqp)": percentiles(theirs),
         "pink solve_ik only": percentiles(solve_only),
     }
@@ -187,7 +200,11 @@ def main() -> int:
     print(f"pink found no solution at {pink_failures} of {len(timed)} configurations (timed too)")
     print(f"ratio ours/pink (median): {ratio:.2f}   (target <= 0.5)")
     print(f"ours p99/median: {ours_stats['p99'] / ours_stats['median']:.2f}   (target <= 2)")
-    print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 250)")
+    print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 100)")
+    qp_stats = stats["ours, QP mode (lexicographic, daqp)"]
+    ratio_qp = qp_stats["median"] / pink_stats["median"]
+    print(f"ratio qp/pink (median): {ratio_qp:.2f}   (target <= 1.0; {collision_pairs} pairs)")
+    print("mink: not measured (not installed here: it needs MuJoCo and an MJCF model)")
     print(
         json.dumps(
             {
@@ -195,6 +212,10 @@ def main() -> int:
                 "ours_us": ours_stats,
                 "pink_us": pink_stats,
                 "pink_solve_only_us": stats["pink solve_ik only"],
+                "qp_us": qp_stats,
+                "mink_us": None,
+                "collision_pairs": collision_pairs,
+                "ratio_qp_pink": round(ratio_qp, 3),
                 "ratio_median": round(ratio, 3),
                 "pink_failures": pink_failures,
                 "joint_limit_band_fraction": round(float(in_band.mean()), 3),

@@ -1,6 +1,12 @@
 """Controller safety over many random cases: joint limits, velocity limits, NaN, time bounds.
 
-Usage: ``python bench/controller_safety.py [--runs 1500] [--seed S] [--record-every K]``.
+Usage: ``python bench/controller_safety.py [--runs 1500] [--seed S] [--record-every K]
+[--mode dls|qp|both]``.
+
+``--mode both`` (the default) alternates the controller mode case by case (even cases ``dls``,
+odd cases ``qp``); collision checking is on in both, and every cycle's distances are checked:
+a pair that was apart may never come closer than ``-1e-6`` m (a penetration), and a pair that
+starts inside (a random start can put the arm into the moved oven) may not go deeper.
 
 Every case is drawn from one seeded ``numpy`` generator, on the bundled LWR4+ with its spatula:
 
@@ -69,6 +75,10 @@ OVEN_POSITION = np.array([0.75, -0.3, 0.85])
 #: Relative slack on the velocity limit, and absolute slack on the position limits [rad].
 SPEED_SLACK = 1e-9
 POSITION_SLACK = 1e-12
+#: [m] how far beyond its allowance a distance may round (coal's GJK/EPA precision)
+COLLISION_SLACK = 1e-6
+#: The controller modes a default run alternates.
+MODES = ("dls", "qp")
 INF = math.inf
 
 
@@ -244,10 +254,14 @@ def random_options(rng: np.random.Generator, features: set[str]) -> ExecutionOpt
     )
 
 
-def random_case(rng: np.random.Generator, index: int, robot, scene) -> Case:
-    """Case ``index`` of the stream ``rng`` (see the module's docstring)."""
+def random_case(
+    rng: np.random.Generator, index: int, robot, scene, modes: tuple[str, ...] = ("dls",)
+) -> Case:
+    """Case ``index`` of the stream ``rng`` (see the module's docstring), in mode
+    ``modes[index % len(modes)]``."""
     features: set[str] = set()
-    options = random_options(rng, features)
+    options = replace(random_options(rng, features), mode=modes[index % len(modes)])
+    features.add(f"mode-{options.mode}")
     step = random_step(rng, features)
     placed = random_scene(rng, scene, features)
     q_start = random_start(robot, rng, options.joint_limit_distance)
@@ -266,6 +280,7 @@ class Result:
     worst_excursion: float = 0.0  # [rad] max overshoot of q + q̇ dt beyond a limit
     reached: bool = False
     wall_s: float = 0.0  # execute_step
+    started_inside: bool = False  # the random start had some pair in penetration
     messages: list[str] = field(default_factory=list)
 
 
@@ -275,6 +290,7 @@ def run_commands(case: Case, robot, result: Result) -> None:
     lower, upper, v_max = robot.q_lower, robot.q_upper, robot.velocity_limit
     controller = StepController(case.step, robot, case.scene, options)
     q = case.q_start.copy()
+    allowed = None  # per pair: the deepest it may be (0, or its depth at the start)
     for cycle in range(case.max_cycles + 1):
         try:
             qdot = controller.command(q)
@@ -286,6 +302,18 @@ def run_commands(case: Case, robot, result: Result) -> None:
             )
             return
         result.cycles += 1
+        distances = controller.safety.distances
+        if allowed is None:
+            allowed = np.minimum(distances, 0.0) - COLLISION_SLACK
+            if (distances < 0).any():
+                result.started_inside = True
+        elif (distances < allowed).any():
+            result.violations["collision"] += 1
+            result.messages.append(
+                f"case {case.index}: a pair penetrated at cycle {cycle} "
+                f"({float(np.min(distances - allowed)):.2e} m beyond its allowance)"
+            )
+            return
         if not np.isfinite(qdot).all():
             result.nan += 1
             result.messages.append(f"case {case.index}: non-finite command at cycle {cycle}")
@@ -323,6 +351,8 @@ def run_executor(case: Case, robot, result: Result, record: bool) -> None:
         return
     result.wall_s = time.perf_counter() - started
     result.reached = report.reached
+    if report.penetrations and not result.started_inside:
+        result.violations["collision"] += 1
     dt = options.dt
     if report.cycles > case.max_cycles or report.time > case.max_cycles * dt * (1 + 1e-12):
         result.violations["time-bound"] += 1
@@ -371,7 +401,9 @@ def _percentiles(samples: list[float]) -> dict[str, float]:
     }
 
 
-def run(runs: int, seed: int, record_every: int = 10, log=print) -> dict[str, object]:
+def run(
+    runs: int, seed: int, record_every: int = 10, log=print, modes: tuple[str, ...] = MODES
+) -> dict[str, object]:
     """``runs`` random cases from ``seed``; returns the summary the last line prints."""
     robot = load_robot()
     scene = load_scene()
@@ -384,7 +416,7 @@ def run(runs: int, seed: int, record_every: int = 10, log=print) -> dict[str, ob
     messages: list[str] = []
     started = time.perf_counter()
     for index in range(runs):
-        case = random_case(rng, index, robot, scene)
+        case = random_case(rng, index, robot, scene, modes)
         result = run_case(case, robot, record=record_every > 0 and index % record_every == 0)
         violations.update(result.violations)
         features.update(case.features)
@@ -402,8 +434,10 @@ def run(runs: int, seed: int, record_every: int = 10, log=print) -> dict[str, ob
         "seed": seed,
         "cycles": cycles,
         "violations": {
-            key: violations[key] for key in ("position", "velocity", "time-bound", "exception")
+            key: violations[key]
+            for key in ("position", "velocity", "collision", "time-bound", "exception")
         },
+        "modes": list(modes),
         "nan": nan,
         "reached": reached,
         "worst_speed_ratio": round(worst_speed, 9),
@@ -441,10 +475,14 @@ def main(argv: list[str] | None = None) -> int:
         metavar="K",
         help="record every K-th executor run each cycle (default 10; 0 = never)",
     )
+    parser.add_argument(
+        "--mode", choices=("dls", "qp", "both"), default="both", help="controller mode(s)"
+    )
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error(f"--runs must be >= 1, got {args.runs}")
-    summary = run(args.runs, args.seed, args.record_every)
+    modes = MODES if args.mode == "both" else (args.mode,)
+    summary = run(args.runs, args.seed, args.record_every, modes=modes)
     print(json.dumps(summary))
     return 0
 

@@ -29,7 +29,7 @@ def results(safety):
     rng = np.random.default_rng(SEED)
     out = []
     for index in range(RUNS):
-        case = safety.random_case(rng, index, robot, scene)
+        case = safety.random_case(rng, index, robot, scene, safety.MODES)
         # shorter runs than the bench's 100-300 cycles keep the test to seconds; the time bound
         # is still checked (on the shortened timeout)
         options = case.options
@@ -70,6 +70,8 @@ def test_the_cases_exercise_what_they_claim(results):
         "no-damping",
         "fractional-timeout",
         "tools",
+        "mode-dls",
+        "mode-qp",
     ):
         assert feature in seen, feature
 
