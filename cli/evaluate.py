@@ -38,9 +38,14 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--controller",
         default="dls",
-        choices=("dls",),
-        help="constraint-based controller mode (default dls, the paper's dead-zone damped "
-        "least squares)",
+        choices=("dls", "qp", "both"),
+        help="constraint-based controller mode: dls (default, the paper's dead-zone damped "
+        "least squares), qp (hard inequalities, hierarchy) or both side by side",
+    )
+    parser.add_argument(
+        "--no-collisions",
+        action="store_true",
+        help="kinematic only: no collision geometry, no penetration check",
     )
     parser.add_argument(
         "--box",
@@ -111,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         seeds=args.seeds,
         physics=args.physics,
+        controllers=("dls", "qp") if args.controller == "both" else (args.controller,),
+        collisions=not args.no_collisions,
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
@@ -168,7 +175,9 @@ def run(args: argparse.Namespace) -> int:
     if args.physics_plot:
         from symbolink.evaluation.physics_figure import nominal_replay, physics_frames_figure
 
-        result, reached = nominal_replay(translation, robot, scene)
+        result, reached = nominal_replay(
+            translation, robot, scene, mode=config.controllers[0], collisions=config.collisions
+        )
         steps = ", ".join(f"{k} {'ok' if v else 'failed'}" for k, v in reached.items())
         verdict = "flipped" if result.flipped else "not flipped"
         physics_frames_figure(

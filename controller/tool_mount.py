@@ -3,9 +3,9 @@
 The bundled URDF fixes the spatula on the wrist's last axis (``spatula.blade`` 0.33 m along the
 flange's z). A *tool mount* puts the acting frame (the blade) at any pose relative to a parent
 frame (the flange) instead; the grip frame, if named, is moved with it so that it stays
-``grip_offset`` [m] behind the blade along the blade's x (the handle). Only the frames move:
-joints, limits and the chain are unchanged. Collision geometry attached from the URDF is not
-moved by this (it follows the URDF's fixed joints).
+``grip_offset`` [m] behind the blade along the blade's x (the handle). The frames and the
+collision shapes attached to them (the blade box, the handle) move together; joints, limits and
+the chain are unchanged.
 """
 
 from __future__ import annotations
@@ -39,20 +39,28 @@ def mount_tool(
     parent_frame: str = "lwr_flange",
     grip_frame: str | None = "spatula",
     grip_offset: float = 0.25,
+    crank: float = 0.0,
 ) -> RobotModel:
     """A copy of ``robot`` whose ``tool_frame`` sits at ``position`` [m], ``quaternion_xyzw``
-    in ``parent_frame``; ``grip_frame`` (if given) ``grip_offset`` [m] behind it along its x."""
-    model = pin.Model(robot.model)  # deep copy: the original robot is untouched
+    in ``parent_frame``; ``grip_frame`` (if given) ``grip_offset`` [m] behind it along the
+    handle, which rises ``crank`` [rad] out of the blade's plane (about the blade's y, towards
+    the blade's z: a kitchen turner's offset handle, so the blade can lie flat on a surface)."""
+    model = pin.Model(robot.model)  # deep copies: the original robot is untouched
+    geometry = robot.geometry.copy()
     for name in (tool_frame, parent_frame, *((grip_frame,) if grip_frame else ())):
         robot.frame_id(name)  # raises with the known names
     parent = model.frames[model.getFrameId(parent_frame)]
     tool_in_parent = pin.SE3(rotation_from_quaternion(quaternion_xyzw), np.asarray(position, float))
     tool_in_joint = parent.placement * tool_in_parent
-    _place(model, tool_frame, parent.parentJoint, tool_in_joint)
+    moves = {tool_frame: tool_in_joint}
     if grip_frame:
-        behind = pin.SE3(np.eye(3), np.array([-grip_offset, 0.0, 0.0]))
-        _place(model, grip_frame, parent.parentJoint, tool_in_joint * behind)
-    return RobotModel(model, robot.name, robot.source, robot.base)
+        tilt = pin.utils.rotate("y", crank)
+        grip_in_tool = pin.SE3(tilt, tilt @ np.array([-grip_offset, 0.0, 0.0]))
+        moves[grip_frame] = tool_in_joint * grip_in_tool
+    for name, placement in moves.items():
+        _move_shapes(model, geometry, name, parent.parentJoint, placement)
+        _place(model, name, parent.parentJoint, placement)
+    return RobotModel(model, robot.name, robot.source, robot.base, geometry)
 
 
 def tool_in_parent(
@@ -69,6 +77,19 @@ def tool_in_parent(
     return relative.translation.copy(), np.array(
         [quaternion.x, quaternion.y, quaternion.z, quaternion.w]
     )
+
+
+def _move_shapes(
+    model: pin.Model, geometry: pin.GeometryModel, frame: str, joint: int, placement: pin.SE3
+) -> None:
+    """Collision shapes on ``frame`` keep their pose relative to it when it moves."""
+    fid = model.getFrameId(frame)
+    old = model.frames[fid]
+    for item in geometry.geometryObjects:
+        if item.parentFrame == fid:
+            in_frame = old.placement.inverse() * item.placement
+            item.parentJoint = joint
+            item.placement = placement * in_frame
 
 
 def _place(model: pin.Model, name: str, joint: int, placement: pin.SE3) -> None:

@@ -12,15 +12,20 @@ from .physics import PhysicsResult, replay
 
 
 def nominal_replay(
-    translation: Translation, robot: RobotModel, scene: Scene, frame_every: float = 0.25
+    translation: Translation,
+    robot: RobotModel,
+    scene: Scene,
+    frame_every: float = 0.25,
+    mode: str = "dls",
+    collisions: bool = True,
 ) -> tuple[PhysicsResult, dict[str, bool]]:
-    """The plan at the scene's nominal oven pose, replayed with frames every ``frame_every`` s."""
+    """The plan at the scene's nominal oven pose (controller ``mode``), replayed with frames
+    every ``frame_every`` s."""
     from .runner import _run_steps
 
     samples: list[tuple[np.ndarray, np.ndarray]] = []
-    reached, _, _ = _run_steps(
-        translation.steps, robot, scene, ExecutionOptions(record_every=0.01), samples
-    )
+    options = ExecutionOptions(mode=mode, collisions=collisions, record_every=0.01)
+    reached, _, _, _ = _run_steps(translation.steps, robot, scene, options, samples)
     times = np.concatenate([t for t, _ in samples])
     q = np.concatenate([q for _, q in samples])
     return replay(robot, scene, times, q, frame_every=frame_every), reached

@@ -73,3 +73,47 @@ def parse_box(text: str) -> Box:
         raise EvaluationError(f"box sizes must be >= 0 m, got {size}")
     offset = tuple(values[3:]) if len(values) == 6 else (0.0, 0.0, 0.0)
     return Box(size, offset)  # type: ignore[arg-type]
+
+
+#: Constraint-based controller modes (the executor's ``ExecutionOptions.mode``).
+CONTROLLERS = ("dls", "qp")
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """Parameters of one evaluation run. Times in simulated seconds [s], tolerance in m/rad.
+
+    ``controllers``: the constraint-based modes to run (``dls``, ``qp``); ``collisions``: check
+    the robot's and the scene's shapes (both controllers and the baseline alike); a step fails
+    when any shape is inside another by more than ``penetration_limit`` [m] at any cycle.
+    """
+
+    trials: int = 30
+    seed: int = 0
+    seeds: int = 1
+    box: Box = PAPER_BOX
+    jobs: int = 1
+    constraint_timeout: float = 60.0
+    pose_timeout: float = 20.0
+    pose_tolerance: float = 0.01
+    reference: str = "oven"
+    physics: bool = False
+    controllers: tuple[str, ...] = ("dls",)
+    collisions: bool = True
+    penetration_limit: float = 0.001
+
+    def __post_init__(self) -> None:
+        if self.trials < 1:
+            raise EvaluationError(f"trials must be >= 1, got {self.trials}")
+        if self.seeds < 1:
+            raise EvaluationError(f"seeds must be >= 1, got {self.seeds}")
+        unknown = [c for c in self.controllers if c not in CONTROLLERS]
+        if unknown or not self.controllers:
+            raise EvaluationError(
+                f"controllers must be some of {', '.join(CONTROLLERS)}, "
+                f"got {list(self.controllers)}"
+            )
+        if self.jobs < 1:
+            raise EvaluationError(
+                f"jobs must be >= 1 (on the command line 0 means all cores), got {self.jobs}"
+            )

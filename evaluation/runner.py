@@ -17,10 +17,9 @@ and each trial seeds its own rank test.
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from symbolink.controller import (
@@ -34,145 +33,10 @@ from symbolink.controller.executor import execute_step
 from symbolink.core import ConstraintSet, Linkage, Translation
 
 from .baseline import pinned_step, relative_values
-from .protocol import PAPER_BOX, PAPER_RESULTS, STEP_NAMES, Box, EvaluationError
-from .statistics import wilson_interval
+from .protocol import STEP_NAMES, EvaluationConfig, EvaluationError
+from .results import Evaluation, TrialResult
 
-
-@dataclass(frozen=True)
-class EvaluationConfig:
-    """Parameters of one evaluation run. Times in simulated seconds [s], tolerance in m/rad."""
-
-    trials: int = 30
-    seed: int = 0
-    seeds: int = 1
-    box: Box = PAPER_BOX
-    jobs: int = 1
-    constraint_timeout: float = 60.0
-    pose_timeout: float = 20.0
-    pose_tolerance: float = 0.01
-    reference: str = "oven"
-    physics: bool = False
-
-    def __post_init__(self) -> None:
-        if self.trials < 1:
-            raise EvaluationError(f"trials must be >= 1, got {self.trials}")
-        if self.seeds < 1:
-            raise EvaluationError(f"seeds must be >= 1, got {self.seeds}")
-        if self.jobs < 1:
-            raise EvaluationError(
-                f"jobs must be >= 1 (on the command line 0 means all cores), got {self.jobs}"
-            )
-
-
-@dataclass(frozen=True)
-class TrialResult:
-    """One oven pose of one seed: success and time [s] of every step under both controllers."""
-
-    seed: int
-    index: int
-    offset: tuple[float, float, float]
-    constraint: dict[str, bool]
-    pose: dict[str, bool]
-    constraint_time: dict[str, float] = field(default_factory=dict)
-    pose_time: dict[str, float] = field(default_factory=dict)
-    #: MuJoCo replay of the constraint-based motion (``--physics``, trials reaching all steps):
-    #: ``{"flipped": bool, "normal_z": float, "on_oven": bool}``; None when not replayed.
-    physics: dict[str, object] | None = None
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "physics": self.physics,
-            "seed": self.seed,
-            "index": self.index,
-            "offset": [round(v, 6) for v in self.offset],
-            "constraint": self.constraint,
-            "pose": self.pose,
-            "constraint_time": {k: round(v, 3) for k, v in self.constraint_time.items()},
-            "pose_time": {k: round(v, 3) for k, v in self.pose_time.items()},
-        }
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """All trials of one run (``config.seeds`` seeds × ``config.trials``), with the pose-based
-    targets each seed used (``pose_targets[seed][step]``)."""
-
-    config: EvaluationConfig
-    steps: tuple[str, ...]
-    trials: tuple[TrialResult, ...]
-    pose_targets: dict[int, dict[str, list[float]]]
-    linkage: Linkage
-    tool: str
-    scene: str = "pancake"
-    tool_mount: dict[str, object] | None = None
-    controller: str = "dls"
-
-    @property
-    def seeds(self) -> tuple[int, ...]:
-        return tuple(self.config.seed + k for k in range(self.config.seeds))
-
-    def counts(self, controller: str) -> dict[str, int]:
-        """Successes per step and in total for ``controller`` ('constraint' or 'pose')."""
-        counts = {s: sum(getattr(t, controller)[s] for t in self.trials) for s in self.steps}
-        counts["total"] = sum(counts[s] for s in self.steps)
-        return counts
-
-    def intervals(self, controller: str) -> dict[str, list[float]]:
-        """Wilson 95 % interval of the success rate of every cell, as fractions [lo, hi]."""
-        counts = self.counts(controller)
-        n = len(self.trials)
-        sizes = {s: n for s in self.steps} | {"total": n * len(self.steps)}
-        return {
-            cell: [round(v, 4) for v in wilson_interval(counts[cell], sizes[cell])]
-            for cell in counts
-        }
-
-    def summary(self, controller: str) -> dict[str, object]:
-        """Counts, ``penetrations`` (None: not measured by this controller build) and ``ci``."""
-        return {**self.counts(controller), "penetrations": None, "ci": self.intervals(controller)}
-
-    def to_wire(self) -> dict[str, object]:
-        targets = self.pose_targets
-        return {
-            "trials": self.config.trials,
-            "seed": self.config.seed,
-            "seeds": list(self.seeds),
-            "scene": self.scene,
-            "tool_mount": self.tool_mount,
-            "controller": self.controller,
-            "box": list(self.config.box.size),
-            "box_offset": list(self.config.box.offset),
-            "results": {
-                "constraint": self.summary("constraint"),
-                self.controller: self.summary("constraint"),
-                "pose": self.summary("pose"),
-            },
-            "paper": PAPER_RESULTS,
-            "protocol": {
-                "constraint_timeout_s": self.config.constraint_timeout,
-                "pose_timeout_s": self.config.pose_timeout,
-                "pose_tolerance": self.config.pose_tolerance,
-                "reference": self.config.reference,
-                "tool": self.tool,
-                "linkage": self.linkage.value,
-                "pose_targets": targets[self.config.seed],
-                "pose_targets_per_seed": {str(k): v for k, v in targets.items()},
-            },
-            **({"physics": self.physics_summary()} if self.config.physics else {}),
-            "per_trial": [t.to_wire() for t in self.trials],
-        }
-
-    def physics_summary(self) -> dict[str, object]:
-        """Of the trials whose constraint-based run reached all steps, how many flipped the
-        pancake in the MuJoCo replay (evaluation/physics.py)."""
-        from .physics import PhysicsParameters
-
-        replayed = [t.physics for t in self.trials if t.physics is not None]
-        return {
-            "trials_all_steps": len(replayed),
-            "flipped": sum(bool(p["flipped"]) for p in replayed),
-            "parameters": dataclasses.asdict(PhysicsParameters()),
-        }
+__all__ = ["Evaluation", "EvaluationConfig", "LocalPool", "TrialEngine", "TrialResult"]
 
 
 @dataclass(frozen=True)
@@ -216,28 +80,39 @@ def _moved(scene: Scene, reference: str, offset: np.ndarray) -> Scene:
     )
 
 
+def _options(config: EvaluationConfig, mode: str, seed: int, **extra) -> ExecutionOptions:
+    return ExecutionOptions(mode=mode, collisions=config.collisions, seed=seed, **extra)
+
+
 def _run_steps(
     steps: Sequence[ConstraintSet],
     robot: RobotModel,
     scene: Scene,
     options: ExecutionOptions,
     samples: list[tuple[np.ndarray, np.ndarray]] | None = None,
-) -> tuple[dict[str, bool], dict[str, float], list[np.ndarray]]:
-    """Run ``steps`` in sequence from the start configuration; with ``options.record_every``
-    set, append each step's ``(times [s] from the first step's start, q)`` to ``samples``."""
+    penetration_limit: float = 0.001,
+) -> tuple[dict[str, bool], dict[str, float], list[np.ndarray], tuple[str, ...]]:
+    """Run ``steps`` in sequence from the start configuration. A step succeeds when it reached
+    its ranges and no shape was inside another by more than ``penetration_limit`` [m]; returns
+    (success, time [s], end configuration per step, steps failed by penetration). With
+    ``options.record_every`` set, each step's ``(times [s] from the first step's start, q)`` is
+    appended to ``samples``."""
     q = start_configuration(robot, scene)
-    reached, times, ends = {}, {}, []
+    reached, times, ends, penetrated = {}, {}, [], []
     elapsed = 0.0
     for index, step in enumerate(steps):
         report = execute_step(step, robot, scene, q, options, index)
-        reached[step.name] = report.reached
+        deep = any(p.depth > penetration_limit for p in report.penetrations)
+        reached[step.name] = report.reached and not deep
         times[step.name] = report.time
+        if deep:
+            penetrated.append(step.name)
         q = report.q_end
         ends.append(q)
         if samples is not None and report.trajectory is not None:
             samples.append((report.trajectory.times + elapsed, report.trajectory.q))
             elapsed += report.time + options.dt
-    return reached, times, ends
+    return reached, times, ends, tuple(penetrated)
 
 
 def _physics(setup: _Setup, scene: Scene, samples: list[tuple[np.ndarray, np.ndarray]]):
@@ -254,41 +129,40 @@ def _physics(setup: _Setup, scene: Scene, samples: list[tuple[np.ndarray, np.nda
 
 
 def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
-    """Trial ``index`` of ``seed`` (``task``): both controllers at that trial's oven pose."""
+    """Trial ``index`` of ``seed`` (``task``): every constraint-based mode and the pose-based
+    baseline at that trial's oven pose (collisions measured the same way for all)."""
     seed, index = task
     config = setup.config
-    offset = setup.offsets[seed][index]
-    scene = _moved(setup.scene, config.reference, offset)
+    scene = _moved(setup.scene, config.reference, setup.offsets[seed][index])
     rank_seed = seed * 1_000_003 + index
-    constraint_options = ExecutionOptions(
-        step_timeout=config.constraint_timeout,
-        seed=rank_seed,
-        record_every=0.01 if config.physics else None,
-    )
-    pose_options = ExecutionOptions(
+    limit = config.penetration_limit
+    reached, times, penetrated = {}, {}, {}
+    physics = None
+    for k, mode in enumerate(config.controllers):
+        record = 0.01 if config.physics and k == 0 else None
+        options = _options(
+            config, mode, rank_seed, step_timeout=config.constraint_timeout, record_every=record
+        )
+        samples: list[tuple[np.ndarray, np.ndarray]] = []
+        reached[mode], times[mode], _, penetrated[mode] = _run_steps(
+            setup.steps, setup.robot, scene, options, samples, limit
+        )
+        if record and all(reached[mode].values()):
+            physics = _physics(setup, scene, samples)
+    pose_options = _options(
+        config,
+        "dls",
+        rank_seed,
         step_timeout=config.pose_timeout,
         linear_tolerance=config.pose_tolerance,
         angular_tolerance=config.pose_tolerance,
-        seed=rank_seed,
         rank_samples=0,
     )
-    samples: list[tuple[np.ndarray, np.ndarray]] = []
-    c_reached, c_time, _ = _run_steps(setup.steps, setup.robot, scene, constraint_options, samples)
-    p_reached, p_time, _ = _run_steps(setup.pose_steps[seed], setup.robot, scene, pose_options)
-    physics = (
-        _physics(setup, scene, samples) if config.physics and all(c_reached.values()) else None
+    reached["pose"], times["pose"], _, penetrated["pose"] = _run_steps(
+        setup.pose_steps[seed], setup.robot, scene, pose_options, None, limit
     )
-    offset_tuple = tuple(float(v) for v in offset)
-    return TrialResult(
-        seed,
-        index,
-        offset_tuple,
-        c_reached,
-        p_reached,
-        c_time,
-        p_time,
-        physics,  # type: ignore[arg-type]
-    )
+    offset = tuple(float(v) for v in setup.offsets[seed][index])
+    return TrialResult(seed, index, offset, reached, times, penetrated, physics)  # type: ignore[arg-type]
 
 
 def _pool_trial(task: tuple[int, int]) -> TrialResult:
@@ -306,8 +180,10 @@ def _pose_steps(
     linkage: Linkage,
 ) -> tuple[dict[str, list[float]], tuple[ConstraintSet, ...]]:
     """The pose-based targets of ``seed``: one constraint-based trial at the nominal pose."""
-    nominal_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=seed)
-    _, _, ends = _run_steps(translation.steps, robot, scene, nominal_options)
+    nominal_options = _options(
+        config, config.controllers[0], seed, step_timeout=config.constraint_timeout
+    )
+    _, _, ends, _ = _run_steps(translation.steps, robot, scene, nominal_options)
     targets = {
         step.name: relative_values(q, robot, scene, linkage, tool, config.reference)
         for step, q in zip(translation.steps, ends, strict=True)

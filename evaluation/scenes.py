@@ -4,7 +4,8 @@
   authors' released script (top surface 1.150 m forward, 0.763 m up from ROSIE's base frame) —
   with the authors' spatula mount (0.124, −0.266, 0.126) m, quaternion xyzw
   (−0.092, 0.038, −0.381, 0.919) from the flange (SPEC §9).
-* ``onaxis``: the earlier bundled ``pancake.json`` with the URDF's spatula on the wrist's last
+* ``onaxis``: ``onaxis.json`` (the earlier bundled ``pancake.json`` plus the counter and the allowed
+  blade–pancake contact) with the URDF's spatula on the wrist's last
   axis (blade 0.33 m along the flange's z), kept for comparison; its oven pose was chosen so
   the constraint-based controller reached every corner, which the paper's scene does not do.
 
@@ -21,6 +22,7 @@ flange frame; blade x = handle → tip, z = normal of the blade's face):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -44,11 +46,14 @@ class ToolMount:
     quaternion_xyzw: tuple[float, float, float, float] | None
 
     def apply(self, robot: RobotModel) -> RobotModel:
-        if self.position_m is None or self.quaternion_xyzw is None:
-            return robot
-        from symbolink.controller.tool_mount import mount_tool
+        """``robot`` with the blade here and the handle cranked by :data:`HANDLE_CRANK`."""
+        from symbolink.controller.tool_mount import mount_tool, tool_in_parent
 
-        return mount_tool(robot, self.position_m, self.quaternion_xyzw)
+        if self.position_m is None or self.quaternion_xyzw is None:
+            position, quaternion = tool_in_parent(robot)
+        else:
+            position, quaternion = self.position_m, self.quaternion_xyzw
+        return mount_tool(robot, position, quaternion, crank=HANDLE_CRANK)
 
     def to_wire(self, robot: RobotModel) -> dict[str, object]:
         """Name and the pose actually in ``robot`` (after :meth:`apply`)."""
@@ -72,6 +77,12 @@ def _hand_position() -> tuple[float, float, float]:
     return tuple(float(v) for v in along + np.array([0.0, 0.0, 0.10]))  # type: ignore[return-value]
 
 
+#: The handle rises 30° out of the blade's plane behind the blade (a kitchen turner's offset
+#: handle). With the URDF's straight handle (a 24 mm cylinder in the plane of a 3 mm blade) no
+#: blade can lie flat on the oven without the handle entering it, so 'under' is impossible once
+#: collisions count. Applied to every mount alike.
+HANDLE_CRANK = math.radians(30.0)
+
 #: The authors' released harness (SPEC §9): blade frame in the flange frame.
 AUTHORS_MOUNT = ToolMount("authors", (0.124, -0.266, 0.126), (-0.092, 0.038, -0.381, 0.919))
 MOUNTS = {
@@ -83,13 +94,20 @@ MOUNTS = {
 }
 
 
+#: The pair the task is about: the blade slides under (into) the pancake it lifts. Left out of
+#: the collision check for the named scenes; every other pair counts. (Kept here, not in the
+#: scene files: the scene loader does not accept JSON arrays for its ``allowed_collisions``.)
+TASK_CONTACTS = (("spatula.blade", "pancake"),)
+
+
 @dataclass(frozen=True)
 class SceneChoice:
-    """A named (or file) scene with its default tool mount."""
+    """A named (or file) scene with its default tool mount and the pairs allowed to touch."""
 
     name: str
     file: Path
     mount: ToolMount
+    allowed_collisions: tuple[tuple[str, str], ...] = ()
 
 
 def _bundled(name: str) -> Path:
@@ -98,7 +116,7 @@ def _bundled(name: str) -> Path:
 
 SCENES = {
     "paper": ("paper.json", "authors"),
-    "onaxis": ("pancake.json", "onaxis"),
+    "onaxis": ("onaxis.json", "onaxis"),
 }
 PRIMARY_SCENE = "paper"
 
@@ -120,9 +138,12 @@ def choose_scene(text: str | None, mount: str | None = None) -> SceneChoice:
     chosen = mount or default_mount
     if chosen not in MOUNTS:
         raise EvaluationError(f"unknown tool mount {chosen!r}; known: {', '.join(MOUNTS)}")
-    return SceneChoice(name, path, MOUNTS[chosen])
+    allowed = TASK_CONTACTS if text in SCENES else ()
+    return SceneChoice(name, path, MOUNTS[chosen], allowed)
 
 
 def load_choice(choice: SceneChoice, robot: RobotModel) -> tuple[RobotModel, Scene]:
-    """The robot with the choice's tool mount, and the scene."""
-    return choice.mount.apply(robot), load_scene(choice.file)
+    """The robot with the choice's tool mount, and the scene (with its allowed pairs)."""
+    scene = load_scene(choice.file)
+    allowed = tuple(scene.allowed_collisions) + choice.allowed_collisions
+    return choice.mount.apply(robot), dataclasses.replace(scene, allowed_collisions=allowed)

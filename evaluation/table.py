@@ -16,8 +16,9 @@ def format_table(evaluation: Evaluation) -> str:
     seed_text = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}..{seeds[-1]}"
     mount = (evaluation.tool_mount or {}).get("name", "urdf")
     header = f"{'':<26}" + "".join(f"{s:>10}" for s in steps) + f"{'total':>10}"
-    rows = [
-        (f"constraint-based ({evaluation.controller})", evaluation.counts("constraint")),
+    modes = evaluation.config.controllers
+    rows = [(f"constraint-based ({mode})", evaluation.counts(mode)) for mode in modes]
+    rows += [
         ("pose-based (ours)", evaluation.counts("pose")),
         ("constraint-based (paper)", PAPER_RESULTS["constraint"]),
         ("pose-based (paper)", PAPER_RESULTS["pose"]),
@@ -33,13 +34,25 @@ def format_table(evaluation: Evaluation) -> str:
             f"{label:<26}" + "".join(f"{counts[s]:>10}" for s in steps) + f"{counts['total']:>10}"
         )
     lines.append("Wilson 95 % intervals of the success rate [%]:")
-    for label, controller in (("constraint-based", "constraint"), ("pose-based", "pose")):
+    runs = [(f"constraint-based ({m})", m) for m in modes] + [("pose-based", "pose")]
+    for label, controller in runs:
         ci = evaluation.intervals(controller)
         cells = [*steps, "total"]
         lines.append(
             f"{label:<26}"
             + "".join(f"{f'{100 * ci[c][0]:.0f}-{100 * ci[c][1]:.0f}':>10}" for c in cells)
         )
+    if config.collisions:
+        lines.append(
+            "steps failed by penetration (> "
+            f"{1000 * config.penetration_limit:g} mm): "
+            + ", ".join(
+                f"{label.split(' ')[0]} {run}: {evaluation.penetrations(run)}"
+                for label, run in runs
+            )
+        )
+    else:
+        lines.append("collisions not checked (--no-collisions)")
     if config.physics:
         physics = evaluation.physics_summary()
         lines.append(

@@ -34,9 +34,8 @@ def test_the_blade_moved_under_the_pancake_pushes_it(robot, pancake_translation)
 
     robot, scene = _paper(robot)
     samples = []
-    reached, _, _ = _run_steps(
-        pancake_translation.steps[:2], robot, scene, ExecutionOptions(record_every=0.01), samples
-    )
+    options = ExecutionOptions(record_every=0.01, collisions=False)
+    reached, _, _, _ = _run_steps(pancake_translation.steps[:2], robot, scene, options, samples)
     assert all(reached.values())
     times = np.concatenate([t for t, _ in samples])
     q = np.concatenate([q for _, q in samples])
@@ -52,7 +51,7 @@ def test_cli_physics_adds_the_documented_keys(tmp_path, capsys):
     assert "physics (MuJoCo replay)" in capsys.readouterr().out
     data = json.loads(out.read_text())
     physics = data["physics"]
-    assert set(physics) == {"trials_all_steps", "flipped", "parameters"}
+    assert set(physics) == {"controller", "trials_all_steps", "flipped", "parameters"}
     assert physics["parameters"]["pancake_mass"] == 0.08
     reached_all = all(data["per_trial"][0]["constraint"].values())
     assert physics["trials_all_steps"] == int(reached_all)

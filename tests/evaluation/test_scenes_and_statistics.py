@@ -7,7 +7,7 @@ import pytest
 from symbolink.controller.tool_mount import mount_tool, rotation_from_quaternion
 from symbolink.evaluation.protocol import EvaluationError
 from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
-from symbolink.evaluation.scenes import MOUNTS, choose_scene, load_choice
+from symbolink.evaluation.scenes import HANDLE_CRANK, MOUNTS, choose_scene, load_choice
 from symbolink.evaluation.statistics import wilson_interval
 
 
@@ -41,10 +41,27 @@ def test_every_mount_puts_the_blade_where_it_says(robot, name):
     )
     if mount.position_m is not None:
         np.testing.assert_allclose(position, mount.position_m, atol=1e-9)
-        # the grip stays 0.25 m behind the blade along the handle (blade x)
-        grip_rotation, grip = _relative(mounted, q, "spatula")
-        np.testing.assert_allclose(grip, position - 0.25 * rotation[:, 0], atol=1e-9)
-        np.testing.assert_allclose(grip_rotation, rotation, atol=1e-9)
+    # the grip is 0.25 m behind the blade along a handle cranked 30° up out of the blade's plane
+    _, grip = _relative(mounted, q, "spatula")
+    back = grip - position
+    assert np.linalg.norm(back) == pytest.approx(0.25)
+    in_blade = rotation.T @ back / 0.25  # in the blade's frame: x (handle), z (face normal)
+    expected = [-np.cos(HANDLE_CRANK), 0.0, np.sin(HANDLE_CRANK)]
+    np.testing.assert_allclose(in_blade, expected, atol=1e-9)
+
+
+def test_mounting_moves_the_tool_collision_shapes_with_the_frames(robot):
+    import pinocchio as pin
+
+    mounted = MOUNTS["authors"].apply(robot)
+    q = np.zeros(robot.nq)
+    data, geometry_data = mounted.model.createData(), pin.GeometryData(mounted.geometry)
+    pin.framesForwardKinematics(mounted.model, data, q)
+    pin.updateGeometryPlacements(mounted.model, data, mounted.geometry, geometry_data)
+    names = [g.name for g in mounted.geometry.geometryObjects]
+    blade_shape = geometry_data.oMg[names.index("spatula.blade_0")]
+    blade_frame = data.oMf[mounted.model.getFrameId("spatula.blade")]
+    np.testing.assert_allclose(blade_shape.translation, blade_frame.translation, atol=1e-9)
 
 
 def test_mounting_copies_the_robot(robot):
