@@ -39,25 +39,26 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/collect.py
 
-## Table I on the paper's box (30 trials, both controllers, beside the paper's numbers).
+## Table I on the paper's scene and box (10 seeds x 30 trials, both modes, beside the paper).
 evaluate: $(STAMP)
-	$(BIN)/symbolink evaluate --jobs 0 --scene paper --seeds 10
+	$(BIN)/symbolink evaluate --jobs 0 --scene paper --controller both --seeds 10
 
 ## Regenerate every figure in docs/figures/ and the evaluation results in docs/results/.
 figures: $(STAMP)
 	mkdir -p docs/figures docs/results
 	$(BIN)/symbolink figures docs/figures
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --seeds 10 \
-		--physics --physics-plot docs/figures/physics_nominal_replay.png \
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --controller both \
+		--seeds 10 --trials 10 --physics --physics-plot docs/figures/physics_nominal_replay.png \
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box released --seeds 10 \
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box released --controller both \
+		--seeds 10 --trials 10 \
 		--json docs/results/table1_released_box.json --plot docs/figures/table1_released_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 --seeds 10 \
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
 		--json docs/results/table1_box_0.6.json --plot docs/figures/table1_box_0.6.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 10 \
+		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene onaxis --box paper \
 		--json docs/results/table1_onaxis_paper_box.json
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep \
-		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt
