@@ -50,15 +50,8 @@ figures: $(STAMP)
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --controller both \
 		--seeds 10 --trials 10 --physics --physics-plot docs/figures/physics_nominal_replay.png \
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box released --controller both \
-		--seeds 10 --trials 10 \
-		--json docs/results/table1_released_box.json --plot docs/figures/table1_released_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
-		--json docs/results/table1_box_0.6.json --plot docs/figures/table1_box_0.6.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 10 \
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 \
 		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene onaxis --box paper \
-		--json docs/results/table1_onaxis_paper_box.json
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

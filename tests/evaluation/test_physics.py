@@ -46,7 +46,9 @@ def test_the_blade_moved_under_the_pancake_pushes_it(robot, pancake_translation)
 
 def test_cli_physics_adds_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "physics.json"
-    argv = ["evaluate", "--trials", "1", "--physics", "--no-progress", "--json", str(out)]
+    # a zero box: the nominal pose, which every step reaches quickly (a short test)
+    argv = ["evaluate", "--trials", "1", "--box", "0,0,0", "--physics", "--no-progress"]
+    argv += ["--json", str(out)]
     assert main(argv) == 0
     assert "physics (MuJoCo replay)" in capsys.readouterr().out
     data = json.loads(out.read_text())

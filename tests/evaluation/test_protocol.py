@@ -80,12 +80,13 @@ def test_cli_writes_the_documented_json(tmp_path, capsys):
     out = tmp_path / "table.json"
     plot = tmp_path / "table.png"
     argv = ["evaluate", "--trials", "1", "--seeds", "2", "--seed", "5", "--no-progress"]
+    argv += ["--box", "0.02,0.02,0.02"]  # near the nominal pose: a short test
     assert main([*argv, "--json", str(out), "--plot", str(plot)]) == 0
     text = capsys.readouterr().out
     assert "constraint-based (paper)" in text and "115" in text and "56" in text
     data = json.loads(out.read_text())
     assert data["trials"] == 1 and data["seed"] == 5 and data["seeds"] == [5, 6]
-    assert data["box"] == [0.3, 0.3, 0.4]
+    assert data["box"] == [0.02, 0.02, 0.02]
     assert data["scene"] == "paper" and data["controller"] == "dls"
     assert data["tool_mount"]["name"] == "authors"
     np.testing.assert_allclose(data["tool_mount"]["position_m"], [0.124, -0.266, 0.126])
