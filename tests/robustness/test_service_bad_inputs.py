@@ -269,8 +269,8 @@ def test_conflicting_constraints_are_incompatible_naming_the_axis(client):
     assert step["compatible"] is False
     (conflict,) = step["conflicts"]
     assert conflict["axis"] == "height"
-    lo_hi = sorted(conflict["ranges"], key=lambda r: r[0] is None)
-    assert lo_hi[0][0] > lo_hi[1][1]  # the two height ranges do not meet
+    low, high = sorted(conflict["ranges"], key=lambda r: -1e9 if r[0] is None else r[0])
+    assert high[0] > low[1]  # the two height ranges do not meet (under: [-3.5 mm, 0], over: above)
     assert "'under'" in conflict["message"] and "'over'" in conflict["message"]
 
     checked = client.post("/v1/check", json={"steps": [step], "samples": 4}).json()
