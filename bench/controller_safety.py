@@ -427,6 +427,12 @@ def run(
         worst_excursion = max(worst_excursion, result.worst_excursion)
         walls.append(result.wall_s)
         messages += result.messages[: max(0, 10 - len(messages))]
+        if (index + 1) % 1000 == 0:
+            log(
+                f"  ... {index + 1} cases, violations {dict(+violations) or 0}, nan {nan}, "
+                f"{time.perf_counter() - started:.0f} s",
+                flush=True,
+            )
     elapsed = time.perf_counter() - started
     summary = {
         "name": "controller_safety",
