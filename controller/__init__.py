@@ -30,11 +30,14 @@ _EXPORTS = {
     "StepMonitor": "monitoring",
     "MonitorEvent": "monitoring",
     "ConstraintRecord": "monitoring",
-    "ExecutionOptions": "executor",
-    "StepController": "executor",
-    "execute": "executor",
-    "execute_step": "executor",
-    "start_configuration": "executor",
+    "ExecutionOptions": "options",
+    "DamperParameters": "parameters",
+    "StepController": "step_controller",
+    "execute": "run",
+    "execute_step": "run",
+    "start_configuration": "run",
+    "PairDistance": "report",
+    "PenetrationReport": "report",
     "ExecutionReport": "report",
     "StepReport": "report",
     "ChainReport": "report",
@@ -50,10 +53,13 @@ __all__ = [
     "ConstraintRecord",
     "ContactSurface",
     "ControllerError",
+    "DamperParameters",
     "ExecutionOptions",
     "ExecutionReport",
     "FailureReason",
     "MonitorEvent",
+    "PairDistance",
+    "PenetrationReport",
     "Pose",
     "RankFinding",
     "RobotModel",
@@ -82,19 +88,16 @@ __all__ = [
 if TYPE_CHECKING:  # pragma: no cover
     from .contact import SpringContact
     from .errors import ControllerError, RobotModelError, SceneError
-    from .executor import (
-        ExecutionOptions,
-        StepController,
-        execute,
-        execute_step,
-        start_configuration,
-    )
     from .monitoring import ConstraintRecord, MonitorEvent, StepMonitor
+    from .options import ExecutionOptions
+    from .parameters import DamperParameters
     from .report import (
         AxisReport,
         ChainReport,
         ExecutionReport,
         FailureReason,
+        PairDistance,
+        PenetrationReport,
         RankFinding,
         StepReport,
         Trajectory,
@@ -106,6 +109,7 @@ if TYPE_CHECKING:  # pragma: no cover
         load_panda,
         load_robot,
     )
+    from .run import execute, execute_step, start_configuration
     from .scene import (
         ContactSurface,
         Pose,
@@ -116,6 +120,7 @@ if TYPE_CHECKING:  # pragma: no cover
         load_scene,
         scene_from_dict,
     )
+    from .step_controller import StepController
 
 
 def __getattr__(name: str) -> Any:

@@ -32,7 +32,7 @@ from symbolink.core import Linkage
 
 from .angles import TWO_PI
 from .linkage import JACOBIAN_ENTRIES, pose_terms
-from .range_control import range_spec
+from .range_control import range_spec, range_terms
 from .task import ChainTask
 
 _PI = math.pi
@@ -196,18 +196,7 @@ class ChainBatch:
                 y = y + TWO_PI * floor((reference - y) * _INV_TWO_PI)
             if complete and not slo <= y <= shi:
                 complete = False
-            if y < lower:
-                velocity = gain * (lower - y)
-                weight = 1.0 if point else (lower - y) * inverse
-            elif y > upper:
-                velocity = gain * (upper - y)
-                weight = 1.0 if point else (y - upper) * inverse
-            else:  # the dead zone (a point range's dead zone is the point: weight 1 there)
-                weights.append(importance if point else 0.0)
-                targets.append(0.0)
-                continue
-            if weight > 1.0:
-                weight = 1.0
+            velocity, weight = range_terms(y, lower, upper, inverse, point, gain)
             weight *= importance
             weights.append(weight)
             targets.append(weight * (velocity * importance))

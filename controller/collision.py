@@ -26,13 +26,13 @@ witness point, ``ξ`` the damper gain [m/s], ``d_i`` the influence distance [m].
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import coal
 import numpy as np
 import pinocchio as pin
 
+from .parameters import DamperParameters
 from .robot_model import RobotModel
 from .scene import Scene, Shape
 
@@ -40,22 +40,6 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 #: A computed distance below this [m] is a penetration (coal's GJK/EPA rounding is far smaller).
 PENETRATION_TOLERANCE = 1e-6
-
-
-@dataclass(frozen=True, slots=True)
-class DamperParameters:
-    """Distances [m] and gain [m/s] of the velocity dampers.
-
-    * ``influence_distance`` d_i: a pair's damper acts when its distance is below it;
-    * ``safety_distance`` d_s: the smallest distance a pair keeps;
-    * ``contact_distance``: d_s of a pair a step intends to touch (tool on its object);
-    * ``gain`` ξ: the approach speed allowed at d_i.
-    """
-
-    influence_distance: float = 0.05
-    safety_distance: float = 0.01
-    contact_distance: float = 0.001
-    gain: float = 0.5
 
 
 class CollisionPair(NamedTuple):

@@ -23,6 +23,36 @@ import numpy as np
 from .angles import ControllerInputError, as_vector
 
 
+def joint_limit_term(value: float, lower: float, upper: float, d: float, scale: float) -> float:
+    """Eq. 4 for one joint: q̇_a [rad/s] at ``value`` [rad], limits ``lower``, ``upper`` [rad]
+    (±inf allowed), activation distance ``d`` [rad] and ``scale`` = h/d² [1/(rad s)].
+
+    The one copy of Eq. 4: :func:`joint_limit_velocity`, :class:`JointLimitAvoidance` and the
+    executor's fast path all call it. Unchecked.
+    """
+    below = lower + d - value  # penetration into the lower band, clamped to [0, d]
+    below = 0.0 if below < 0.0 else (d if below > d else below)
+    above = value - upper + d
+    above = 0.0 if above < 0.0 else (d if above > d else above)
+    return scale * (below * below - above * above)
+
+
+def _terms(q, q_lower, q_upper, d, scale) -> np.ndarray:
+    return np.array(
+        [
+            joint_limit_term(*joint)
+            for joint in zip(
+                q.tolist(),
+                q_lower.tolist(),
+                q_upper.tolist(),
+                d.tolist(),
+                scale.tolist(),
+                strict=True,
+            )
+        ]
+    )
+
+
 def joint_limit_velocity(
     q: np.ndarray,
     q_lower: np.ndarray,
@@ -49,10 +79,7 @@ def joint_limit_velocity(
         and not (q_lower > q_upper).any()
     ):
         _explain(q, q_lower, q_upper, d, h)
-    # Penetration into the activation band, clamped to [0, d] (inf limits give 0).
-    below = np.minimum(np.maximum(q_lower + d - q, 0.0), d)
-    above = np.minimum(np.maximum(q - q_upper + d, 0.0), d)
-    return h / (d * d) * (below * below - above * above)
+    return _terms(q, q_lower, q_upper, d, h / (d * d))
 
 
 def _explain(q, q_lower, q_upper, d, h) -> None:
@@ -84,7 +111,8 @@ class JointLimitAvoidance:
     q_upper: np.ndarray
     activation_distance: np.ndarray
     max_velocity: np.ndarray
-    _scale: np.ndarray = field(init=False, repr=False)
+    #: h/d² [1/(rad s)] per joint
+    scale: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         q_lower = as_vector("q_lower", self.q_lower)
@@ -99,7 +127,7 @@ class JointLimitAvoidance:
         object.__setattr__(self, "q_upper", as_vector("q_upper", self.q_upper, nq))
         object.__setattr__(self, "activation_distance", d)
         object.__setattr__(self, "max_velocity", h)
-        object.__setattr__(self, "_scale", h / (d * d))
+        object.__setattr__(self, "scale", h / (d * d))
 
     def __call__(self, q: np.ndarray) -> np.ndarray:
         """q̇_a [rad/s] (nq,) at ``q`` [rad] (nq,)."""
@@ -108,7 +136,4 @@ class JointLimitAvoidance:
             raise ControllerInputError(
                 f"q must have shape {self.q_lower.shape}, got shape {q.shape}"
             )
-        d = self.activation_distance
-        below = np.minimum(np.maximum(self.q_lower + d - q, 0.0), d)
-        above = np.minimum(np.maximum(q - self.q_upper + d, 0.0), d)
-        return self._scale * (below * below - above * above)
+        return _terms(q, self.q_lower, self.q_upper, self.activation_distance, self.scale)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from symbolink.core import Linkage, LinkageConstraint, Mode
 
+from .parameters import COMPLETION_ANGULAR, COMPLETION_FORCE, COMPLETION_LINEAR
 from .range_control import range_spec
 from .task import angular_mask
 
@@ -144,9 +145,9 @@ class StepMonitor:
     def __init__(
         self,
         constraints: Sequence[LinkageConstraint],
-        linear_tolerance: float = 0.015,
-        angular_tolerance: float = 0.05,
-        force_tolerance: float = 1.0,
+        linear_tolerance: float = COMPLETION_LINEAR,
+        angular_tolerance: float = COMPLETION_ANGULAR,
+        force_tolerance: float = COMPLETION_FORCE,
     ) -> None:
         self._watches = [
             _Watch(c, linear_tolerance, angular_tolerance, force_tolerance) for c in constraints

@@ -28,13 +28,35 @@ from dataclasses import dataclass
 import numpy as np
 
 from .angles import TWO_PI, ControllerInputError, as_vector
+from .parameters import COMPLETION_ANGULAR, COMPLETION_LINEAR
 
 _INV_TWO_PI = 1.0 / TWO_PI
 
-#: [m] how far outside its range a linear axis may be and still count as satisfied.
-LINEAR_TOLERANCE = 0.015
+#: [m] how far outside its range a linear axis may be and still count as satisfied (the
+#: completion tolerance, :mod:`.parameters`).
+LINEAR_TOLERANCE = COMPLETION_LINEAR
 #: [rad] the same for angular axes.
-ANGULAR_TOLERANCE = 0.05
+ANGULAR_TOLERANCE = COMPLETION_ANGULAR
+
+
+def range_terms(
+    y: float, lower: float, upper: float, inverse_margin: float, point: bool, gain: float
+) -> tuple[float, float]:
+    """Eq. 2a and 2b for one axis: ``(ẏ, w)`` at the measured value ``y``.
+
+    ``lower``, ``upper`` the dead zone's ends (``lo + m``, ``hi − m``), ``inverse_margin`` 1/m,
+    ``point`` whether m = 0 (weight 1 on and outside the point), ``gain`` K [1/s]. The one copy
+    of Eq. 2a/2b: :class:`RangeSpec` and the batched cycle (:mod:`.batch`) call it. Unchecked.
+    """
+    if y < lower:
+        velocity = gain * (lower - y)
+        weight = 1.0 if point else (lower - y) * inverse_margin
+    elif y > upper:
+        velocity = gain * (upper - y)
+        weight = 1.0 if point else (y - upper) * inverse_margin
+    else:  # the dead zone (a point range's dead zone is the point: weight 1 there)
+        return 0.0, (1.0 if point else 0.0)
+    return velocity, (1.0 if weight > 1.0 else weight)
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,18 +92,33 @@ class RangeSpec:
         turns = np.floor((self._wrap_reference + np.pi - y) * _INV_TWO_PI)
         return y + (TWO_PI * self._wrap_mask) * turns
 
+    def terms(self, measured: np.ndarray, gain: np.ndarray | float) -> np.ndarray:
+        """Eq. 2a and 2b (:func:`range_terms`) for already :meth:`measure`-d values: an (n, 2)
+        array of ``(ẏ, w)``; ``gain`` K [1/s], scalar or (n,)."""
+        n = self.lo.shape[0]
+        gains = np.broadcast_to(np.asarray(gain, dtype=float), (n,))
+        return np.array(
+            [
+                range_terms(*axis)
+                for axis in zip(
+                    np.asarray(measured, dtype=float).tolist(),
+                    self.lower.tolist(),
+                    self.upper.tolist(),
+                    self._inverse_margin.tolist(),
+                    self._point.tolist(),
+                    gains.tolist(),
+                    strict=True,
+                )
+            ]
+        ).reshape(n, 2)
+
     def velocity(self, measured: np.ndarray, gain: np.ndarray | float) -> np.ndarray:
         """Eq. 2a for already :meth:`measure`-d values."""
-        return gain * (np.minimum(np.maximum(measured, self.lower), self.upper) - measured)
+        return self.terms(measured, gain)[:, 0]
 
     def weight(self, measured: np.ndarray) -> np.ndarray:
         """Eq. 2b (errata) for already :meth:`measure`-d values."""
-        # measured from the dead zone's ends, so that w = 0 exactly where ẏ = 0
-        excess = np.maximum(self.lower - measured, measured - self.upper)
-        w = excess * self._inverse_margin
-        if self._any_point:
-            w = np.where(self._point, (excess >= 0.0).astype(float), w)
-        return np.minimum(np.maximum(w, 0.0), 1.0)
+        return self.terms(measured, 0.0)[:, 1]
 
 
 def range_spec(

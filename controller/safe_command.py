@@ -19,14 +19,12 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .collision import CollisionModel, DamperParameters
+from .collision import CollisionModel
 from .dampers import CollisionDampers
+from .parameters import DamperParameters
 from .qp import HardConstraints, project, solve_lexicographic
 from .robot_model import RobotModel
 from .scene import Scene
-
-#: The controller modes: the paper's dead-zone DLS (default) and the lexicographic QP.
-MODES = ("dls", "qp")
 
 #: Slack [m/s] within which a command is taken to satisfy a damper already.
 _DAMPER_SLACK = 1e-12

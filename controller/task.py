@@ -53,14 +53,16 @@ from symbolink.core import LINEAR_AXES, Linkage, LinkageConstraint
 
 from .angles import ControllerInputError, as_matrix, as_vector
 from .linkage import linkage_values_and_jacobian
+from .parameters import COMPLETION_FORCE, GAIN, MARGIN_ANGULAR, MARGIN_LINEAR
+from .parameters import FORCE_MARGIN as DEFAULT_FORCE_MARGIN
 from .range_control import ANGULAR_TOLERANCE, LINEAR_TOLERANCE, RangeSpec, range_spec
 from .solver import TaskLevel
 
 #: [N] (linear axes) or [N m] (angular axes): how far outside its force range a measured force
 #: may be and still count as satisfied.
-FORCE_TOLERANCE = 1.0
+FORCE_TOLERANCE = COMPLETION_FORCE
 #: [N] / [N m]: how far inside its force range Eq. 3 aims (at most half the range's width).
-FORCE_MARGIN = 1.0
+FORCE_MARGIN = DEFAULT_FORCE_MARGIN
 
 
 class ChainState(NamedTuple):
@@ -195,9 +197,9 @@ class ChainTask:
     def from_constraint(
         cls,
         constraint: LinkageConstraint,
-        gain: np.ndarray | float = 4.0,
-        margin_linear: float = 0.01,
-        margin_angular: float = 0.05,
+        gain: np.ndarray | float = GAIN,
+        margin_linear: float = MARGIN_LINEAR,
+        margin_angular: float = MARGIN_ANGULAR,
         gain_force: np.ndarray | float = 0.0,
         linear_tolerance: float = LINEAR_TOLERANCE,
         angular_tolerance: float = ANGULAR_TOLERANCE,

@@ -104,8 +104,8 @@ def check_reachable(
     reference = scene.object_pose(chain.object)
     options = ExecutionOptions(
         step_timeout=timeout,
-        linear_tolerance=tolerance,
-        angular_tolerance=tolerance,
+        completion_linear=tolerance,
+        completion_angular=tolerance,
         rank_samples=0,
         collisions=False,  # the paper's protocol is kinematic: no collision geometry
     )

@@ -187,8 +187,8 @@ def _trial(index: int) -> TrialResult:
     pose_options = ExecutionOptions(
         collisions=False,
         step_timeout=config.pose_timeout,
-        linear_tolerance=config.pose_tolerance,
-        angular_tolerance=config.pose_tolerance,
+        completion_linear=config.pose_tolerance,
+        completion_angular=config.pose_tolerance,
         seed=seed,
         rank_samples=0,
     )

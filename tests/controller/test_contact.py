@@ -96,7 +96,7 @@ def _start_above_the_oven(chain, robot, scene, height=(0.06, 0.07), tolerance=0.
     level = chain(CYL, "world", {"roll": (-0.02, 0.02), "yaw": (-0.02, 0.02)})
     # the blade 1-2 cm over the oven puts the straight handle's underside (radius 12 mm) within
     # the 10 mm safety distance of the collision dampers: this set-up runs without them
-    options = ExecutionOptions(linear_tolerance=tolerance, collisions=False)
+    options = ExecutionOptions(completion_linear=tolerance, collisions=False)
     report = execute([ConstraintSet.build("above", [above, level])], robot, scene, options)
     assert report.reached
     return report.q_final
