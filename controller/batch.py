@@ -6,7 +6,8 @@ once, paying numpy's per-call overhead once per cycle rather than once per chain
 
 * the tool poses relative to the k objects: one (k, 4, 4) product of homogeneous matrices;
 * each chain's six values and the nonzero entries of its 6×6 linkage Jacobian ``L``: the scalar
-  kernel :func:`symbolink.controller.linkage.pose_terms`, the one the reference functions use;
+  kernel of the chain's linkage kind (:mod:`symbolink.controller.linkages`), the one the
+  reference functions use;
 * the relative Jacobians ``blockdiag(R_Oᵀ, R_Oᵀ) · J_T`` of all chains: one (6k, nq) product;
 * Eq. 2a/2b and the completion test on the *important* axes only (importance ≠ 0; the others
   have velocity 0 and weight 0 and are always satisfied), in plain float arithmetic;
@@ -28,10 +29,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from symbolink.core import Linkage
 
 from .angles import TWO_PI
-from .linkage import JACOBIAN_ENTRIES, pose_terms
+from .linkages import kernel
 from .range_control import range_spec, range_terms
 from .task import ChainTask
 
@@ -57,7 +57,9 @@ class ChainBatch:
         k = len(tasks)
         self.size = k
         self.nq = nq
-        self._cylindrical = tuple(t.linkage is Linkage.CYLINDRICAL for t in tasks)
+        kernels = [kernel(t.linkage) for t in tasks]  # one per linkage kind (an error if none)
+        self._pose_terms = tuple(k.pose_terms for k in kernels)
+        entries = {t.linkage: k.entries for t, k in zip(tasks, kernels, strict=True)}
         self._slots = np.array(slots, dtype=np.intp)
         self._single_slot = len(set(slots)) <= 1
         # inverse object poses (object <- frame) and rotation blocks blockdiag(R_Oᵀ, R_Oᵀ)
@@ -78,15 +80,13 @@ class ChainBatch:
         starts, start = [], 0
         for task in tasks:
             starts.append(start)
-            start += 6 + len(JACOBIAN_ENTRIES[task.linkage])
+            start += 6 + len(entries[task.linkage])
         self._value_terms = [starts[c] + i for c in range(k) for i in range(6)]
         self._entry_terms = [
-            starts[c] + 6 + e
-            for c, t in enumerate(tasks)
-            for e in range(len(JACOBIAN_ENTRIES[t.linkage]))
+            starts[c] + 6 + e for c, t in enumerate(tasks) for e in range(len(entries[t.linkage]))
         ]
         self._entry_index = np.array(
-            [36 * c + i for c, t in enumerate(tasks) for i in JACOBIAN_ENTRIES[t.linkage]],
+            [36 * c + i for c, t in enumerate(tasks) for i in entries[t.linkage]],
             dtype=np.intp,
         )
         self._linkage = np.zeros((k, 6, 6))
@@ -119,7 +119,7 @@ class ChainBatch:
                         float(spec.hi[i] + tolerance[i]),
                     )
                 )
-                for e, flat in enumerate(JACOBIAN_ENTRIES[task.linkage]):
+                for e, flat in enumerate(entries[task.linkage]):
                     if flat // 6 == i:
                         sources.append((starts[c] + 6 + e, axis))
                         select_index.append(axis * 6 * k + 6 * c + flat % 6)
@@ -169,8 +169,8 @@ class ChainBatch:
         else:
             relative = np.matmul(self._inverse_rows, np.array(tool_poses)[self._slots]).tolist()
         terms: list[float] = []
-        for cylindrical, (r0, r1, r2) in zip(self._cylindrical, relative, strict=True):
-            terms += pose_terms(cylindrical, r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
+        for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
+            terms += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
         self._terms = terms
 
         # Eq. 2a (velocity), Eq. 2b (weight) and the completion test, important axes only

@@ -1,4 +1,4 @@
-"""The two 6-DOF virtual linkages of the paper and the names of their axes."""
+"""The 6-DOF virtual linkages (the paper's two, and a spherical one) and their axes' names."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ class Linkage(StrEnum):
     * ``cylindrical`` for objects with a rotational symmetry axis: ``angle`` [rad] about O's z,
       ``distance`` [m] radially from that axis, ``height`` [m] along it, then ``roll pitch yaw``.
     * ``cartesian`` otherwise: ``x y z`` [m] in O, then ``roll pitch yaw`` [rad].
+    * ``spherical``: ``azimuth`` [rad] about O's z, ``distance`` [m] from O's origin,
+      ``elevation`` [rad] above O's x–y plane, then ``roll pitch yaw``.
 
     The orientation convention of ``roll pitch yaw`` is documented in
     ``symbolink.controller.linkage`` (it is the controller's math); symbolically, ``pitch`` is the
@@ -21,6 +23,7 @@ class Linkage(StrEnum):
 
     CYLINDRICAL = "cylindrical"
     CARTESIAN = "cartesian"
+    SPHERICAL = "spherical"
 
     @property
     def axes(self) -> tuple[str, str, str, str, str, str]:
@@ -30,6 +33,7 @@ class Linkage(StrEnum):
 _AXES = {
     Linkage.CYLINDRICAL: ("angle", "distance", "height", "roll", "pitch", "yaw"),
     Linkage.CARTESIAN: ("x", "y", "z", "roll", "pitch", "yaw"),
+    Linkage.SPHERICAL: ("azimuth", "distance", "elevation", "roll", "pitch", "yaw"),
 }
 
 #: Axes measured in metres (the rest are in radians).

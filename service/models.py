@@ -41,6 +41,9 @@ RangeWire = Annotated[
 ]
 SixRanges = Annotated[list[RangeWire], Field(min_length=6, max_length=6)]
 
+#: The linkage kinds, from the core enum (one place: a new kind needs no edit here).
+LinkageName = Literal[tuple(kind.value for kind in Linkage)]  # type: ignore[valid-type]
+
 #: The step a plan of bare triples (no ``steps``) is put in, as for text without ``(plan ...)``.
 DEFAULT_STEP = "main"
 
@@ -265,7 +268,7 @@ class SourceWire(_Strict):
 class ChainWire(_Strict):
     """One constraint on a tool/object chain (SPEC Eq. 1), as in DESIGN.md's wire format."""
 
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     tool: Name
     object: Name
     axes: list[str] | None = Field(
@@ -357,7 +360,7 @@ class ConflictOut(_Answer):
 
 
 class ChainOut(_Answer):
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     tool: str
     object: str
     axes: list[str]
@@ -483,7 +486,7 @@ class ObjectOut(_Answer):
     name: str
     classes: list[str]
     knowrob_class: str | None
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     sizes: dict[str, float] = Field(description="[m]: length, width, height, radius, ...")
     parts: dict[str, str]
     part_of: str | None

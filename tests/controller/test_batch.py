@@ -47,6 +47,12 @@ def _steps(chain) -> dict[str, ConstraintSet]:
         {"height": (0.02, 0.09), "distance": (0.0, 0.14)},
         forces={"height": (-12.0, -8.0)},
     )
+    # the spherical linkage: distance and elevation from the oven's centre, heading at it
+    dome = chain(
+        Linkage.SPHERICAL,
+        "oven",
+        {"distance": (0.2, 0.25), "elevation": (0.5, 0.8), "pitch": (-0.2, 0.2)},
+    )
     low = chain(CYL, "world", {"height": (0.05, 0.08)}, priority=0)
     high = chain(CYL, "oven", {"distance": (0.05, 0.1), "pitch": (-0.3, 0.3)}, priority=1)
     return {
@@ -57,6 +63,7 @@ def _steps(chain) -> dict[str, ConstraintSet]:
         "two tools": ConstraintSet.build("two tools", [near, grip, level]),
         "priorities": ConstraintSet.build("priorities", [high, low]),
         "press": ConstraintSet.build("press", [press, level]),
+        "spherical": ConstraintSet.build("spherical", [dome, level]),
     }
 
 
@@ -71,7 +78,16 @@ def _configurations(robot, rng, count):
         yield q
 
 
-NAMES = ["approach", "box", "pinned", "pinned and more", "two tools", "priorities", "press"]
+NAMES = [
+    "approach",
+    "box",
+    "pinned",
+    "pinned and more",
+    "two tools",
+    "priorities",
+    "press",
+    "spherical",
+]
 
 
 @pytest.mark.parametrize("name", NAMES)

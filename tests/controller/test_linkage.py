@@ -24,12 +24,15 @@ RNG_SEED = 20240611
 def random_values(rng: np.random.Generator, linkage: Linkage) -> np.ndarray:
     """Six values away from the singularities (distance >= 0.1 m, |roll| <= 1.3 rad)."""
     values = np.empty(6)
-    if linkage is Linkage.CYLINDRICAL:
+    if linkage is Linkage.CARTESIAN:
+        values[:2] = rng.uniform(-1.0, 1.0, 2)
+    else:  # cylindrical, spherical: an angle about z, then a distance
         values[0] = rng.uniform(-math.pi, math.pi)
         values[1] = rng.uniform(0.1, 1.0)
+    if linkage is Linkage.SPHERICAL:  # elevation, away from the poles
+        values[2] = rng.uniform(-1.3, 1.3)
     else:
-        values[:2] = rng.uniform(-1.0, 1.0, 2)
-    values[2] = rng.uniform(-1.0, 1.0)
+        values[2] = rng.uniform(-1.0, 1.0)
     values[3] = rng.uniform(-1.3, 1.3)
     values[4:] = rng.uniform(-math.pi, math.pi, 2)
     return values
@@ -171,7 +174,8 @@ def test_forces_are_dual_to_the_jacobian():
 @pytest.mark.parametrize(
     ("call", "message"),
     [
-        (lambda: linkage_values("spherical", np.eye(3), np.zeros(3)), "unknown linkage"),
+        (lambda: linkage_values("conical", np.eye(3), np.zeros(3)), "no kernel for linkage"),
+        (lambda: linkage_pose(Linkage.SPHERICAL, [0, -1, 0, 0, 0, 0]), "distance"),
         (lambda: linkage_values(Linkage.CARTESIAN, np.eye(4), np.zeros(3)), r"\(3, 3\)"),
         (lambda: linkage_jacobian(Linkage.CARTESIAN, np.eye(3), np.zeros(2)), r"\(3,\)"),
         (lambda: linkage_pose(Linkage.CYLINDRICAL, np.zeros(5)), r"\(6,\)"),
@@ -258,3 +262,17 @@ def test_flip_stays_well_conditioned_where_the_paper_like_order_is_singular():
     assert max(ours_condition) - min(ours_condition) < 1e-6
     assert min(paper_sigma) < 1e-6  # the paper-like order loses a rank at yaw = π/2
     assert paper_sigma[0] > 0.99  # ... though it starts as well conditioned as ours
+
+
+def test_every_linkage_kind_has_a_kernel_and_a_missing_one_is_an_error(monkeypatch):
+    from symbolink.controller import linkages
+
+    assert set(linkages.KERNELS) == set(Linkage)
+    monkeypatch.delitem(linkages.KERNELS, Linkage.SPHERICAL)
+    with pytest.raises(ControllerInputError, match="no kernel for linkage 'spherical'"):
+        linkage_values(Linkage.SPHERICAL, np.eye(3), np.array([0.3, 0.0, 0.1]))
+
+
+def test_spherical_values_are_distance_azimuth_elevation():
+    values = linkage_values(Linkage.SPHERICAL, np.eye(3), np.array([0.0, 0.3, 0.4]))
+    assert values[:3] == pytest.approx([math.pi / 2, 0.5, math.atan2(0.4, 0.3)])

@@ -114,7 +114,7 @@ def test_the_sources_give_conflicts_their_names(client):
         (lambda c: c["weights"].__setitem__(2, True), "weights"),  # a boolean is not 1
         (lambda c: c["positions"].__setitem__(2, ["0.1", None]), "positions"),  # nor "0.1" 0.1
         (lambda c: c.__setitem__("priority", 1.0), "priority"),  # nor 1.0 an integer
-        (lambda c: c.__setitem__("linkage", "spherical"), "linkage"),
+        (lambda c: c.__setitem__("linkage", "conical"), "linkage"),
         (lambda c: c.__setitem__("axes", ["x", "y", "z", "roll", "pitch", "yaw"]), "axes"),
         (lambda c: c["positions"].__setitem__(0, [1.0]), "positions"),
         (lambda c: c["positions"].__setitem__(0, ["a", 1.0]), "positions"),
