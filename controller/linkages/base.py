@@ -56,6 +56,31 @@ def orientation(
     return roll, wrap(pitch), wrap(yaw), math.cos(pitch), math.sin(pitch), cb, math.sin(roll) / cb
 
 
+class FacingAxis(NamedTuple):
+    """The orientation of a kernel whose B faces the object's axis, and the heading's rates."""
+
+    theta: float  # [rad] heading of the tool's position about O's z
+    ct: float
+    st: float
+    j00: float  # θ' = j00 vx + j01 vy  [rad/m]
+    j01: float
+    orientation: tuple[float, float, float, float, float, float, float]
+
+
+def facing_axis(
+    r00: float, r10: float, r20: float, r21: float, r22: float, px: float, py: float
+) -> FacingAxis:
+    """Heading θ = atan2(py, px), its rate row (``max(hypot(px, py), ε)``) and
+    :func:`orientation` with B = Rz(θ + π) (``R_B_T = R_O_Bᵀ R_O_T``)."""
+    theta = math.atan2(py, px)
+    ct, st = math.cos(theta), math.sin(theta)
+    # R_O_B^T = [[-c,-s,0],[s,-c,0],[0,0,1]]
+    m00 = -ct * r00 - st * r10
+    m10 = st * r00 - ct * r10
+    rho = max(math.hypot(px, py), DISTANCE_EPSILON)
+    return FacingAxis(theta, ct, st, -st / rho, ct / rho, orientation(m00, m10, r20, r21, r22))
+
+
 def rz(angle: float) -> np.ndarray:
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -10,9 +10,8 @@ import numpy as np
 from symbolink.core import Linkage
 
 from .base import (
-    DISTANCE_EPSILON,
     LinkageKernel,
-    orientation,
+    facing_axis,
     tool_rotation,
     towards_axis_terms,
     wrap,
@@ -25,19 +24,13 @@ def pose_terms(
     r00: float, r10: float, r20: float, r21: float, r22: float, px: float, py: float, pz: float
 ) -> tuple[float, ...]:
     """Values and Jacobian entries (see :mod:`.base`)."""
-    distance = math.hypot(px, py)
-    theta = math.atan2(py, px)
-    ct, st = math.cos(theta), math.sin(theta)
-    # R_B_T = R_O_B^T R_O_T with R_O_B = Rz(theta + pi); R_O_B^T = [[-c,-s,0],[s,-c,0],[0,0,1]]
-    m00 = -ct * r00 - st * r10
-    m10 = st * r00 - ct * r10
-    roll, pitch, yaw, ca, sa, cb, tb = orientation(m00, m10, r20, r21, r22)
-    rho = max(distance, DISTANCE_EPSILON)
+    face = facing_axis(r00, r10, r20, r21, r22, px, py)
+    roll, pitch, yaw, ca, sa, cb, tb = face.orientation
     # angle' = (-sin th vx + cos th vy) / rho; distance' = cos th vx + sin th vy; height' = vz
-    j00, j01 = -st / rho, ct / rho
+    ct, st, j00, j01 = face.ct, face.st, face.j00, face.j01
     return (
-        wrap(theta),
-        distance,
+        wrap(face.theta),
+        math.hypot(px, py),
         pz,
         roll,
         pitch,

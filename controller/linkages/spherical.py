@@ -17,7 +17,7 @@ from symbolink.core import Linkage
 from .base import (
     DISTANCE_EPSILON,
     LinkageKernel,
-    orientation,
+    facing_axis,
     tool_rotation,
     towards_axis_terms,
     wrap,
@@ -32,18 +32,14 @@ def pose_terms(
     """Values and Jacobian entries (see :mod:`.base`)."""
     horizontal = math.hypot(px, py)
     distance = math.sqrt(horizontal * horizontal + pz * pz)
-    theta = math.atan2(py, px)
     elevation = math.atan2(pz, horizontal)
-    ct, st = math.cos(theta), math.sin(theta)
-    m00 = -ct * r00 - st * r10
-    m10 = st * r00 - ct * r10
-    roll, pitch, yaw, ca, sa, cb, tb = orientation(m00, m10, r20, r21, r22)
-    rho = max(horizontal, DISTANCE_EPSILON)
+    face = facing_axis(r00, r10, r20, r21, r22, px, py)
+    roll, pitch, yaw, ca, sa, cb, tb = face.orientation
+    ct, st, j00, j01 = face.ct, face.st, face.j00, face.j01
     r = max(distance, DISTANCE_EPSILON)
-    j00, j01 = -st / rho, ct / rho
     ce, se = math.cos(elevation), math.sin(elevation)  # rho / r and pz / r
     return (
-        wrap(theta),
+        wrap(face.theta),
         distance,
         elevation,
         roll,
