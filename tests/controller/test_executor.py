@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -313,3 +314,33 @@ def test_step_controller_checks_its_configuration(make_chain, robot, scene):
         controller.command(np.full(7, np.nan))
     qdot = controller.command([0.0, 0.3, 0.0, -1.2, 0.0, 0.6, 0.0])  # a list is converted
     assert qdot.shape == (7,) and np.isfinite(qdot).all()
+
+
+def test_qp_mode_keeps_co_on_level_0_while_cf_on_level_1_flips(make_pancake_steps, robot, scene):
+    """The pancake plan with the flip step's co (keep over the oven) on level 0 and cf (flip) on
+    level 1, in QP mode: co holds throughout the flip and cf is still reached."""
+    steps = make_pancake_steps()
+    flip = steps[3]
+    co, cf = (next(c for c in flip.constraints if c.object == name) for name in ("oven", "world"))
+    prioritised = ConstraintSet.build(
+        "flip", [dataclasses.replace(co, priority=0), dataclasses.replace(cf, priority=1)]
+    )
+    options = ExecutionOptions(mode="qp", step_timeout=4.0)
+    report = execute([*steps[2:3], prioritised], robot, scene, options)
+    step = report.step("flip")
+    assert step.reached and step.penetrations == ()
+    assert [(c.object, c.priority) for c in step.chains] == [("oven", 0), ("world", 1)]
+    keep = next(m for m in step.monitors if m.object == "oven")
+    assert keep.held_throughout
+
+
+def test_qp_mode_a_lower_level_cannot_pull_a_higher_one_off(make_chain, robot, scene):
+    high = make_chain(CYL, "world", {"height": (0.25, 0.27)}, priority=0)
+    low = make_chain(CYL, "world", {"height": (0.5, INF)}, priority=1)
+    options = ExecutionOptions(mode="qp", step_timeout=2.0)
+    report = execute([ConstraintSet.build("both", [high, low])], robot, scene, options)
+    step = report.steps[0]
+    assert not step.reached  # level 1 cannot be met
+    heights = {c.priority: c.axes[0] for c in step.chains}
+    assert heights[0].satisfied and 0.25 - 0.015 <= heights[0].value <= 0.27 + 0.015
+    assert not heights[1].satisfied

@@ -1,0 +1,97 @@
+"""Collision geometry, checked pairs, the velocity damper's rows and the penetration record."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from symbolink.controller import DamperParameters
+from symbolink.controller.collision import CollisionModel
+from symbolink.controller.dampers import CollisionDampers, DistanceRecord
+
+
+@pytest.fixture(scope="module")
+def model(robot, scene):
+    return CollisionModel(robot, scene, DamperParameters(), (("spatula.blade", "pancake"),))
+
+
+def test_the_bundled_robot_has_collision_shapes_with_the_blades_thickness(robot):
+    names = [g.name for g in robot.geometry.geometryObjects]
+    assert "spatula.blade_0" in names and "spatula_0" in names and "lwr_link_4_0" in names
+    blade = robot.geometry.geometryObjects[robot.geometry.getGeometryId("spatula.blade_0")]
+    assert 2 * blade.geometry.halfSide == pytest.approx([0.10, 0.08, 0.003])
+
+
+def test_checked_pairs(model):
+    pairs = {(p.first, p.second): p for p in model.pairs}
+    # every robot shape against every scene object with a shape (oven, pancake; world has none)
+    assert ("lwr_link_3_0", "oven") in pairs and ("spatula_0", "pancake") in pairs
+    assert not any("world" in key for key in pairs)
+    # self pairs only more than two joints apart: link 2 / link 5 yes, link 2 / link 3 no
+    assert ("lwr_link_2_0", "lwr_link_5_0") in pairs
+    assert ("lwr_link_2_0", "lwr_link_3_0") not in pairs
+    assert ("lwr_link_4_0", "lwr_link_6_0") not in pairs
+    # intended contact: the blade (the chain's tool frame) on the pancake and what it rests on
+    contact = {key for key, p in pairs.items() if p.safety_distance == pytest.approx(0.001)}
+    assert contact == {("spatula.blade_0", "pancake"), ("spatula.blade_0", "oven")}
+
+
+def test_allowed_collisions_are_left_out(robot, scene):
+    from dataclasses import replace
+
+    allowed = replace(scene, allowed_collisions=(("spatula", "oven"), ("lwr_link_2", "lwr_link_5")))
+    pairs = {(p.first, p.second) for p in CollisionModel(robot, allowed, DamperParameters()).pairs}
+    assert ("spatula_0", "oven") not in pairs and ("lwr_link_2_0", "lwr_link_5_0") not in pairs
+    assert ("spatula.blade_0", "oven") in pairs
+
+
+def test_damper_rows_are_the_distance_derivative(robot, scene, model):
+    """G q̇ = −ḋ: each row against central differences of coal's distance."""
+    dampers = CollisionDampers(model, robot.model)
+    data = robot.model.createData()
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(2000):
+        q = rng.uniform(robot.q_lower, robot.q_upper)
+        pin.computeJointJacobians(robot.model, data, q)
+        distances = dampers.measure(data).copy()
+        near = np.flatnonzero((distances < 0.05) & (distances > 0.005))
+        if not near.size:
+            continue
+        rows, limits = dampers.rows(data)
+        active = np.flatnonzero(distances < 0.05)
+        for k, index in enumerate(active):
+            if index not in near:
+                continue
+            step = 1e-3  # coal's GJK distance is exact to about 1e-6 m
+            numeric = np.zeros(robot.nq)
+            for j in range(robot.nq):
+                for sign in (1, -1):
+                    shifted = q.copy()
+                    shifted[j] += sign * step
+                    pin.computeJointJacobians(robot.model, data, shifted)
+                    numeric[j] += sign * dampers.measure(data)[index] / (2 * step)
+            np.testing.assert_allclose(rows[k], -numeric, atol=3e-3)
+            safety = model.pairs[index].safety_distance
+            assert limits[k] == pytest.approx(0.5 * (distances[index] - safety) / (0.05 - safety))
+            checked += 1
+        if checked >= 6:
+            break
+    assert checked >= 3
+
+
+def test_distance_record_keeps_minima_and_one_entry_per_penetration(model):
+    record = DistanceRecord(model)
+    n = len(model.pairs)
+    far = np.full(n, 0.3)
+    inside = far.copy()
+    inside[2] = -0.002
+    deeper = far.copy()
+    deeper[2] = -0.004
+    for time, distances in enumerate([far, inside, deeper, far, inside]):
+        record.observe(0.1 * time, distances)
+    assert record.minimum[2] == pytest.approx(-0.004) and record.minimum[0] == pytest.approx(0.3)
+    assert [(p.depth, p.time) for p in record.penetrations] == [
+        (pytest.approx(0.004), pytest.approx(0.1)),
+        (pytest.approx(0.002), pytest.approx(0.4)),
+    ]
