@@ -3,6 +3,15 @@
 See :mod:`.collision` for the pairs and the damper's form. Distances are signed [m] (negative:
 penetration depth); the damper rows are ``G q̇ <= h`` with ``G`` (k, nq) [m/rad] and ``h`` (k,)
 [m/s], one row per pair closer than the influence distance.
+
+Which pairs are measured each cycle (a conservative broad phase): no point of the robot moves
+further than ``Σ_j L_j |Δq_j|`` when the joints move by ``Δq``, with ``L_j`` [m] a bound on
+the distance from joint j to any collision shape it carries (segment lengths + the shape's
+offset and bounding radius, configuration-independent). A pair measured at distance ``d`` is
+measured again only once twice the accumulated motion bound reaches ``d − d_i``; until then it
+cannot be inside its influence distance. Pairs inside d_i are measured every cycle, so every
+damper acts on a fresh distance and every penetration is seen; a pair farther away keeps its
+last measured value.
 """
 
 from __future__ import annotations
@@ -32,13 +41,40 @@ class CollisionDampers:
         self.size = len(collisions.pairs)
         #: the signed distances [m] of the last :meth:`measure`, per pair
         self.distances = np.full(self.size, np.inf)
+        self._reach = _reach(model, collisions.geometry)
+        self._last_q: np.ndarray | None = None
+        self._moved = np.zeros(self.size)  # 2 × motion bound [m] since each pair's measurement
+        self._slack = np.zeros(self.size)  # d − d_i [m] at that measurement
+        #: how many pair distances were computed (the broad phase's work), for tests and benches
+        self.queries = 0
 
-    def measure(self, data: pin.Data) -> np.ndarray:
-        """Every pair's signed distance [m] at the joint placements in ``data`` (``oMi`` set)."""
-        if self.size:
-            pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
+    def measure(self, data: pin.Data, q: np.ndarray | None = None) -> np.ndarray:
+        """Every pair's signed distance [m] at the joint placements in ``data`` (``oMi`` set).
+
+        With ``q`` [rad] (the configuration of ``data``), only the pairs the broad phase flags
+        are computed (module docstring); without it, all of them.
+        """
+        if not self.size:
+            return self.distances
+        pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
+        if q is None or self._last_q is None:
             pin.computeDistances(self._geometry, self._geometry_data)
             self.distances = np.array([r.min_distance for r in self._results])
+            self._moved[:] = 0.0
+            self.queries += self.size
+        else:
+            self._moved += 2.0 * float(self._reach @ np.abs(q - self._last_q))
+            due = np.flatnonzero(self._moved >= self._slack)
+            if due.size:
+                geometry, geometry_data = self._geometry, self._geometry_data
+                self.distances[due] = [
+                    pin.computeDistance(geometry, geometry_data, i).min_distance
+                    for i in due.tolist()
+                ]
+                self._moved[due] = 0.0
+                self.queries += due.size
+        self._slack = self.distances - self._influence
+        self._last_q = None if q is None else np.array(q, dtype=float)
         return self.distances
 
     @property
@@ -71,6 +107,29 @@ class CollisionDampers:
         jacobian = pin.getJointJacobian(self._model, data, joint, _LWA)
         lever = np.asarray(point) - data.oMi[joint].translation
         return jacobian[:3] - _skew(lever) @ jacobian[3:]
+
+
+def _reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
+    """``L_j`` [m] per joint velocity index: a bound on how far any robot shape lies from
+    joint j's axis (prismatic joints: 1 + that, for the translation itself)."""
+    reach = np.zeros(model.nv)
+    for item in geometry.geometryObjects:
+        joint = item.parentJoint
+        if joint == 0:
+            continue
+        shape = item.geometry
+        shape.computeLocalAABB()
+        span = float(np.linalg.norm(item.placement.translation)) + float(shape.aabb_radius)
+        while joint > 0:  # up the chain: the shape is within span of this joint's origin
+            index = model.joints[joint].idx_v
+            reach[index] = max(reach[index], span)
+            span += float(np.linalg.norm(model.jointPlacements[joint].translation))
+            joint = model.parents[joint]
+    prismatic = np.zeros(model.nv, dtype=bool)
+    for joint in range(1, model.njoints):
+        if model.joints[joint].shortname().startswith("JointModelP"):  # PX, PY, PZ, Prismatic…
+            prismatic[model.joints[joint].idx_v] = True
+    return np.where(prismatic, reach + 1.0, reach)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

@@ -70,7 +70,7 @@ class SafeCommand:
         dampers = self.dampers
         if dampers is not None:
             if not measured:
-                dampers.measure(data)
+                dampers.measure(data, q)
             if dampers.active:
                 rows, limits = dampers.rows(data)
         return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
@@ -82,7 +82,7 @@ class SafeCommand:
         dampers = self.dampers
         if dampers is None:
             return qdot
-        dampers.measure(data)
+        dampers.measure(data, q)
         if not dampers.active:
             return qdot
         hard = self.hard(q, data, measured=True)

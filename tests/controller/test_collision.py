@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from symbolink.controller import DamperParameters
+from symbolink.controller import DamperParameters, ExecutionOptions, execute
 from symbolink.controller.collision import CollisionModel
 from symbolink.controller.dampers import CollisionDampers, DistanceRecord
 
@@ -95,3 +95,28 @@ def test_distance_record_keeps_minima_and_one_entry_per_penetration(model):
         (pytest.approx(0.004), pytest.approx(0.1)),
         (pytest.approx(0.002), pytest.approx(0.4)),
     ]
+
+
+def test_the_broad_phase_measures_fewer_pairs_and_never_misses_a_near_one(
+    robot, scene, model, make_pancake_steps
+):
+    """Along the executed approach and under steps (the blade comes within millimetres of the
+    pancake), pairs skipped by the motion bound were farther than d_i, and every pair within
+    d_i has its exact distance (compared with measuring all pairs every cycle)."""
+    options = ExecutionOptions(step_timeout=1.5, record_every=0.0)
+    report = execute(make_pancake_steps()[:2], robot, scene, options)
+    path = np.vstack([s.trajectory.q for s in report.steps])
+    culled = CollisionDampers(model, robot.model)
+    full = CollisionDampers(model, robot.model)
+    data = robot.model.createData()
+    near_seen = 0
+    for q in path:
+        pin.computeJointJacobians(robot.model, data, q)
+        fast = culled.measure(data, q).copy()
+        exact = full.measure(data).copy()
+        near = exact < 0.05
+        near_seen += int(near.sum())
+        np.testing.assert_allclose(fast[near], exact[near], rtol=0, atol=1e-6)  # GJK precision
+        assert (fast[~near] >= 0.05).all()
+    assert near_seen > 0  # the path does come close to something
+    assert culled.queries < 0.5 * full.queries
