@@ -426,6 +426,8 @@ def run(
         worst_speed = max(worst_speed, result.worst_speed)
         worst_excursion = max(worst_excursion, result.worst_excursion)
         walls.append(result.wall_s)
+        for message in result.messages[: max(0, 10 - len(messages))]:
+            log(f"  {message[:200]}", flush=True)  # as they happen: a long run is watched
         messages += result.messages[: max(0, 10 - len(messages))]
         if (index + 1) % 1000 == 0:
             log(
@@ -465,8 +467,6 @@ def run(
         f"p99 {1000 * wall['p99']:.1f}, max {1000 * wall['max']:.1f}"
     )
     log("cases with: " + ", ".join(f"{k} {v}" for k, v in summary["features"].items()))
-    for message in messages:
-        log(f"  {message[:200]}")
     return summary
 
 

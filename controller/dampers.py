@@ -9,9 +9,10 @@ further than ``Σ_j L_j |Δq_j|`` when the joints move by ``Δq``, with ``L_j`` 
 the distance from joint j to any collision shape it carries (segment lengths + the shape's
 offset and bounding radius, configuration-independent). A pair measured at distance ``d`` is
 measured again only once twice the accumulated motion bound reaches ``d − d_i``; until then it
-cannot be inside its influence distance. Pairs inside d_i are measured every cycle, so every
+cannot be inside that activation distance. Pairs inside d_i are measured every cycle, so every
 damper acts on a fresh distance and every penetration is seen; a pair farther away keeps its
-last measured value.
+last measured value. Damper rows are set up for every pair within ``d_i + step_reach``, the
+largest approach possible in one cycle at the velocity limits (``2 Σ_j L_j v_max,j dt``).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 class CollisionDampers:
     """Distances and damper rows of a :class:`CollisionModel` on a Pinocchio model."""
 
-    def __init__(self, collisions: CollisionModel, model: pin.Model) -> None:
+    def __init__(self, collisions: CollisionModel, model: pin.Model, dt: float = 0.005) -> None:
         self.collisions = collisions
         self._model = model
         self._geometry = collisions.geometry
@@ -42,6 +43,11 @@ class CollisionDampers:
         #: the signed distances [m] of the last :meth:`measure`, per pair
         self.distances = np.full(self.size, np.inf)
         self._reach = _reach(model, collisions.geometry)
+        #: [m] the largest approach of two shapes in one cycle of ``dt`` [s] at the velocity
+        #: limits; a damper row is set up for every pair closer than d_i plus this, so that no
+        #: pair can pass from outside the rows into a penetration between two cycles
+        self.step_reach = 2.0 * float(self._reach @ np.asarray(model.velocityLimit)) * dt
+        self._activation = self._influence + self.step_reach
         self._last_q: np.ndarray | None = None
         self._moved = np.zeros(self.size)  # 2 × motion bound [m] since each pair's measurement
         self._slack = np.zeros(self.size)  # d − d_i [m] at that measurement
@@ -73,19 +79,20 @@ class CollisionDampers:
                 ]
                 self._moved[due] = 0.0
                 self.queries += due.size
-        self._slack = self.distances - self._influence
+        self._slack = self.distances - self._activation
         self._last_q = None if q is None else np.array(q, dtype=float)
         return self.distances
 
     @property
     def active(self) -> bool:
-        """Whether some pair is inside its influence distance (its damper acts)."""
-        return bool(self.size) and bool((self.distances < self._influence).any())
+        """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
+        return bool(self.size) and bool((self.distances < self._activation).any())
 
     def rows(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """``(G, h)`` of the dampers of the pairs within the influence distance (see
-        :mod:`.collision`); needs the joint Jacobians in ``data`` (``computeJointJacobians``)."""
-        active = np.flatnonzero(self.distances < self._influence)
+        """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
+        :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
+        otherwise jump inside); needs the joint Jacobians in ``data``."""
+        active = np.flatnonzero(self.distances < self._activation)
         nq = self._model.nv
         rows = np.zeros((active.size, nq))
         for row, index in enumerate(active.tolist()):

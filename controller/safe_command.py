@@ -55,7 +55,7 @@ class SafeCommand:
         if parameters is not None and robot.geometry.ngeoms:
             model = CollisionModel(robot, scene, parameters, contacts, compliant)
             if model.pairs:
-                self.dampers = CollisionDampers(model, robot.model)
+                self.dampers = CollisionDampers(model, robot.model, dt)
         nq = robot.nq
         self._no_rows = (np.zeros((0, nq)), np.zeros(0))
         #: (cycle, level) of every cycle whose QP had no solution (level 0 = nothing feasible)

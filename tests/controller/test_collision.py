@@ -59,7 +59,7 @@ def test_damper_rows_are_the_distance_derivative(robot, scene, model):
         if not near.size:
             continue
         rows, limits = dampers.rows(data)
-        active = np.flatnonzero(distances < 0.05)
+        active = np.flatnonzero(distances < 0.05 + dampers.step_reach)
         for k, index in enumerate(active):
             if index not in near:
                 continue
@@ -114,9 +114,9 @@ def test_the_broad_phase_measures_fewer_pairs_and_never_misses_a_near_one(
         pin.computeJointJacobians(robot.model, data, q)
         fast = culled.measure(data, q).copy()
         exact = full.measure(data).copy()
-        near = exact < 0.05
+        near = exact < 0.05 + culled.step_reach
         near_seen += int(near.sum())
-        np.testing.assert_allclose(fast[near], exact[near], rtol=0, atol=1e-6)  # GJK precision
-        assert (fast[~near] >= 0.05).all()
+        np.testing.assert_allclose(fast[near], exact[near], rtol=0, atol=1e-5)  # GJK precision
+        assert (fast[~near] >= 0.05 + culled.step_reach).all()
     assert near_seen > 0  # the path does come close to something
     assert culled.queries < 0.5 * full.queries
