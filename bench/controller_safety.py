@@ -402,7 +402,12 @@ def _percentiles(samples: list[float]) -> dict[str, float]:
 
 
 def run(
-    runs: int, seed: int, record_every: int = 10, log=print, modes: tuple[str, ...] = MODES
+    runs: int,
+    seed: int,
+    record_every: int = 10,
+    log=print,
+    modes: tuple[str, ...] = MODES,
+    skip: int = 0,
 ) -> dict[str, object]:
     """``runs`` random cases from ``seed``; returns the summary the last line prints."""
     robot = load_robot()
@@ -415,7 +420,9 @@ def run(
     walls: list[float] = []
     messages: list[str] = []
     started = time.perf_counter()
-    for index in range(runs):
+    for index in range(skip):  # drawn (the stream stays the same) but not run
+        random_case(rng, index, robot, scene, modes)
+    for index in range(skip, runs):
         case = random_case(rng, index, robot, scene, modes)
         result = run_case(case, robot, record=record_every > 0 and index % record_every == 0)
         violations.update(result.violations)
@@ -429,7 +436,7 @@ def run(
         for message in result.messages[: max(0, 10 - len(messages))]:
             log(f"  {message[:200]}", flush=True)  # as they happen: a long run is watched
         messages += result.messages[: max(0, 10 - len(messages))]
-        if (index + 1) % 1000 == 0:
+        if (index + 1) % 500 == 0:
             log(
                 f"  ... {index + 1} cases, violations {dict(+violations) or 0}, nan {nan}, "
                 f"{time.perf_counter() - started:.0f} s",
@@ -438,7 +445,8 @@ def run(
     elapsed = time.perf_counter() - started
     summary = {
         "name": "controller_safety",
-        "runs": runs,
+        "runs": runs - skip,
+        "skipped": skip,
         "seed": seed,
         "cycles": cycles,
         "violations": {
@@ -484,11 +492,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--mode", choices=("dls", "qp", "both"), default="both", help="controller mode(s)"
     )
+    parser.add_argument(
+        "--skip", type=int, default=0, metavar="K", help="draw but do not run the first K cases"
+    )
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error(f"--runs must be >= 1, got {args.runs}")
     modes = MODES if args.mode == "both" else (args.mode,)
-    summary = run(args.runs, args.seed, args.record_every, modes=modes)
+    summary = run(args.runs, args.seed, args.record_every, modes=modes, skip=args.skip)
     print(json.dumps(summary))
     return 0
 
