@@ -84,15 +84,32 @@ class CollisionDampers:
         return self.distances
 
     @property
+    def active_count(self) -> int:
+        """How many pairs are within d_i + :attr:`step_reach`."""
+        return int((self.distances < self._activation).sum())
+
+    @property
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
         return bool(self.size) and bool((self.distances < self._activation).any())
 
-    def rows(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+    def approach_bound(self, qdot: np.ndarray) -> float:
+        """[m/s] no two shapes approach faster than this under the joint velocity ``qdot``."""
+        return 2.0 * float(self._reach @ np.abs(qdot))
+
+    def rows(self, data: pin.Data, approach: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
         :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
-        otherwise jump inside); needs the joint Jacobians in ``data``."""
+        otherwise jump inside); needs the joint Jacobians in ``data``.
+
+        ``approach`` [m/s] (:meth:`approach_bound` of a command): only the rows that command
+        could violate (``h < approach``); the others hold whatever it does.
+        """
         active = np.flatnonzero(self.distances < self._activation)
+        limits = self._gain * (self.distances[active] - self._safety[active]) / self._span[active]
+        if approach is not None:
+            binding = limits < approach
+            active, limits = active[binding], limits[binding]
         nq = self._model.nv
         rows = np.zeros((active.size, nq))
         for row, index in enumerate(active.tolist()):
@@ -102,9 +119,6 @@ class CollisionDampers:
             jacobian = self._point_jacobian(data, first, result.getNearestPoint1())
             jacobian -= self._point_jacobian(data, second, result.getNearestPoint2())
             rows[row] = normal @ jacobian
-        distances = self.distances[active]
-        safety = self._safety[active]
-        limits = self._gain * (distances - safety) / self._span[active]
         return rows, limits
 
     def _point_jacobian(self, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:

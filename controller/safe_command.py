@@ -62,8 +62,11 @@ class SafeCommand:
         self.fallbacks: list[tuple[int, int]] = []
         self.cycle = 0
 
-    def hard(self, q: np.ndarray, data: pin.Data, measured: bool = False) -> HardConstraints:
-        """Bounds at ``q`` and the dampers of the pairs within their influence distance."""
+    def hard(
+        self, q: np.ndarray, data: pin.Data, measured: bool = False, approach: float | None = None
+    ) -> HardConstraints:
+        """Bounds at ``q`` and the dampers of the pairs within their activation distance
+        (with ``approach`` [m/s]: only those a command of that approach bound could violate)."""
         lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
         upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
         rows, limits = self._no_rows
@@ -72,7 +75,7 @@ class SafeCommand:
             if not measured:
                 dampers.measure(data, q)
             if dampers.active:
-                rows, limits = dampers.rows(data)
+                rows, limits = dampers.rows(data, approach)
         return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
@@ -85,9 +88,12 @@ class SafeCommand:
         dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        hard = self.hard(q, data, measured=True)
+        approach = dampers.approach_bound(qdot)
+        hard = self.hard(q, data, measured=True, approach=approach)
         if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
             return qdot
+        if hard.G.shape[0] < int(dampers.active_count):  # the projection moves q̇: all rows
+            hard = self.hard(q, data, measured=True)
         result = project(qdot, hard)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, 0))
