@@ -19,14 +19,12 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .collision import CollisionModel, DamperParameters
+from .collision import CollisionModel
 from .dampers import CollisionDampers
+from .parameters import DamperParameters
 from .qp import HardConstraints, project, solve_lexicographic
 from .robot_model import RobotModel
 from .scene import Scene
-
-#: The controller modes: the paper's dead-zone DLS (default) and the lexicographic QP.
-MODES = ("dls", "qp")
 
 #: Slack [m/s] within which a command is taken to satisfy a damper already.
 _DAMPER_SLACK = 1e-12
@@ -57,24 +55,27 @@ class SafeCommand:
         if parameters is not None and robot.geometry.ngeoms:
             model = CollisionModel(robot, scene, parameters, contacts, compliant)
             if model.pairs:
-                self.dampers = CollisionDampers(model, robot.model)
+                self.dampers = CollisionDampers(model, robot.model, dt)
         nq = robot.nq
         self._no_rows = (np.zeros((0, nq)), np.zeros(0))
         #: (cycle, level) of every cycle whose QP had no solution (level 0 = nothing feasible)
         self.fallbacks: list[tuple[int, int]] = []
         self.cycle = 0
 
-    def hard(self, q: np.ndarray, data: pin.Data, measured: bool = False) -> HardConstraints:
-        """Bounds at ``q`` and the dampers of the pairs within their influence distance."""
+    def hard(
+        self, q: np.ndarray, data: pin.Data, measured: bool = False, approach: float | None = None
+    ) -> HardConstraints:
+        """Bounds at ``q`` and the dampers of the pairs within their activation distance
+        (with ``approach`` [m/s]: only those a command of that approach bound could violate)."""
         lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
         upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
         rows, limits = self._no_rows
         dampers = self.dampers
         if dampers is not None:
             if not measured:
-                dampers.measure(data)
+                dampers.measure(data, q)
             if dampers.active:
-                rows, limits = dampers.rows(data)
+                rows, limits = dampers.rows(data, approach)
         return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
@@ -84,12 +85,15 @@ class SafeCommand:
         dampers = self.dampers
         if dampers is None:
             return qdot
-        dampers.measure(data)
+        dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        hard = self.hard(q, data, measured=True)
+        approach = dampers.approach_bound(qdot)
+        hard = self.hard(q, data, measured=True, approach=approach)
         if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
             return qdot
+        if hard.G.shape[0] < int(dampers.active_count):  # the projection moves q̇: all rows
+            hard = self.hard(q, data, measured=True)
         result = project(qdot, hard)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, 0))

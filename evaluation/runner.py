@@ -154,8 +154,8 @@ def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
         "dls",
         rank_seed,
         step_timeout=config.pose_timeout,
-        linear_tolerance=config.pose_tolerance,
-        angular_tolerance=config.pose_tolerance,
+        completion_linear=config.pose_tolerance,
+        completion_angular=config.pose_tolerance,
         rank_samples=0,
     )
     reached["pose"], times["pose"], _, penetrated["pose"] = _run_steps(
