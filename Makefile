@@ -16,7 +16,7 @@ STUDIO_SOURCES := $(wildcard studio/src/*.js studio/src/examples/*) studio/index
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,cluster]'
 	touch $(STAMP)
 
 studio/node_modules/.package-lock.json: studio/package-lock.json
@@ -60,20 +60,19 @@ bench: $(STAMP)
 	  { echo "make bench needs wrk (the HTTP load generator): apt-get install wrk"; exit 1; }
 	$(BIN)/python bench/collect.py
 
-## Table I on the paper's box (30 trials, both controllers, beside the paper's numbers).
+## Table I on the paper's scene and box (10 seeds x 30 trials, both modes, beside the paper).
 evaluate: $(STAMP)
-	$(BIN)/symbolink evaluate --jobs 0
+	$(BIN)/symbolink evaluate --jobs 0 --scene paper --controller both --seeds 10
 
 ## Regenerate every figure in docs/figures/ and the evaluation results in docs/results/.
 figures: $(STAMP)
 	mkdir -p docs/figures docs/results
 	$(BIN)/symbolink figures docs/figures
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box paper \
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --controller both \
+		--seeds 10 --trials 10 --physics --physics-plot docs/figures/physics_nominal_replay.png \
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box released \
-		--json docs/results/table1_released_box.json --plot docs/figures/table1_released_box.png
-	$(BIN)/symbolink evaluate --jobs 0 --no-progress --box 0.6,0.6,0.6 \
-		--json docs/results/table1_box_0.6.json --plot docs/figures/table1_box_0.6.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 \
+		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

@@ -8,12 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from .common import (
-    add_execution_options,
-    bundled_plan,
-    load_robot_and_scene,
-    translate_file,
-)
+from .common import add_execution_options, bundled_plan, translate_file
 from .main import EXIT_OK
 
 
@@ -27,7 +22,31 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--plan", type=Path, default=None, help="plan (default: pancake plan)")
     parser.add_argument("--trials", type=int, default=30, help="random oven poses (default 30)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=int, default=0, help="first random seed (default 0)")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=1,
+        help="run seeds SEED..SEED+K-1, each with --trials oven poses (default 1)",
+    )
+    parser.add_argument(
+        "--tool-mount",
+        default=None,
+        help="where the blade sits on the flange: authors, onaxis, perpendicular, hand "
+        "(default: the scene's; docs/evaluation.md)",
+    )
+    parser.add_argument(
+        "--controller",
+        default="dls",
+        choices=("dls", "qp", "both"),
+        help="constraint-based controller mode: dls (default, the paper's dead-zone damped "
+        "least squares), qp (hard inequalities, hierarchy) or both side by side",
+    )
+    parser.add_argument(
+        "--no-collisions",
+        action="store_true",
+        help="kinematic only: no collision geometry, no penetration check",
+    )
     parser.add_argument(
         "--box",
         default="paper",
@@ -40,27 +59,80 @@ def register(subparsers) -> None:
         default=1,
         help="worker processes (default 1; 0 = all cores)",
     )
+    parser.add_argument(
+        "--physics",
+        action="store_true",
+        help="replay every trial that reaches all steps in MuJoCo with a free-body pancake "
+        "and count the flips (evaluation/physics.py)",
+    )
+    parser.add_argument(
+        "--physics-plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="draw the MuJoCo replay of the nominal oven pose frame by frame",
+    )
+    parser.add_argument(
+        "--engine",
+        choices=("local", "ray"),
+        default="local",
+        help="where trials run: local process pool (default) or Ray tasks (needs the "
+        "[cluster] extra; docs/evaluation.md)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address for --engine ray (default: start a local Ray instance "
+        "with --jobs CPUs)",
+    )
+    parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="instead of one table: every tool mount x the boxes paper, released and a 0.6 m "
+        "cube (--box is ignored); --json and --plot get the sweep",
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_options(parser)
+    for action in parser._actions:  # --scene here also takes a name (evaluation/scenes.py)
+        if action.dest == "scene":
+            action.type = str
+            action.metavar = "NAME|FILE"
+            action.help = "paper (default: the authors' set-up), onaxis, or a scene JSON file"
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from symbolink.controller import load_robot
     from symbolink.evaluation.figures import results_chart
-    from symbolink.evaluation.protocol import PAPER_RESULTS, parse_box
+    from symbolink.evaluation.protocol import PAPER_RESULTS, EvaluationError, parse_box
     from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
+    from symbolink.evaluation.scenes import choose_scene, load_choice
     from symbolink.evaluation.table import format_table
 
     config = EvaluationConfig(
         trials=args.trials,
         seed=args.seed,
+        seeds=args.seeds,
+        physics=args.physics,
+        controllers=("dls", "qp") if args.controller == "both" else (args.controller,),
+        collisions=not args.no_collisions,
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
     translation = translate_file(args.plan or bundled_plan(), args)
-    robot, scene = load_robot_and_scene(args)
+    engine = None
+    if args.engine == "ray":
+        from symbolink.evaluation.ray_engine import RayEngine
+
+        engine = RayEngine(args.address, config.jobs)
+    elif args.address is not None:
+        raise EvaluationError("--address needs --engine ray")
+    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
+    robot, scene = load_choice(choice, load_robot(args.robot))
+    if args.sweep:
+        return _sweep(args, translation, robot, scene, choice, config, engine)
     bar = None
     if not args.no_progress:
         try:  # an optional dependency (symbolink[plots]): without it, no progress bar
@@ -68,14 +140,25 @@ def run(args: argparse.Namespace) -> int:
         except ImportError:
             tqdm = None
         if tqdm is not None:
-            bar = tqdm(total=config.trials, unit="trial", file=sys.stderr, leave=False)
+            bar = tqdm(
+                total=config.trials * config.seeds, unit="trial", file=sys.stderr, leave=False
+            )
 
     def progress(done: int, total: int) -> None:
         if bar is not None:
             bar.update(done - bar.n)
 
     try:
-        evaluation = run_evaluation(translation, robot, scene, config, progress)
+        evaluation = run_evaluation(
+            translation,
+            robot,
+            scene,
+            config,
+            progress,
+            scene_name=choice.name,
+            tool_mount=choice.mount.to_wire(robot),
+            engine=engine,
+        )
     finally:
         if bar is not None:
             bar.close()
@@ -88,10 +171,55 @@ def run(args: argparse.Namespace) -> int:
             args.plot,
             {"constraint": evaluation.counts("constraint"), "pose": evaluation.counts("pose")},
             PAPER_RESULTS,
-            config.trials,
+            len(evaluation.trials),
             evaluation.steps,
             title=format_table(evaluation).splitlines()[0],
+            intervals={c: evaluation.intervals(c) for c in ("constraint", "pose")},
         )
+        print(f"plot: {args.plot}")
+    if args.physics_plot:
+        from symbolink.evaluation.physics_figure import nominal_replay, physics_frames_figure
+
+        result, reached = nominal_replay(
+            translation, robot, scene, mode=config.controllers[0], collisions=config.collisions
+        )
+        steps = ", ".join(f"{k} {'ok' if v else 'failed'}" for k, v in reached.items())
+        verdict = "flipped" if result.flipped else "not flipped"
+        physics_frames_figure(
+            args.physics_plot,
+            result,
+            scene,
+            f"MuJoCo replay at the nominal oven pose ({choice.name}, mount "
+            f"{choice.mount.name}): {steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
+        )
+        print(f"physics plot: {args.physics_plot}")
+    return EXIT_OK
+
+
+def _sweep(args, translation, base_robot, scene, choice, config, engine) -> int:
+    from symbolink.controller import load_robot
+    from symbolink.evaluation.sweep import format_sweep, run_sweep, sweep_chart
+
+    rows = run_sweep(
+        translation,
+        load_robot(args.robot),  # unmounted: each row applies its own mount
+        scene,
+        config,
+        engine_for=lambda: engine,
+        scene_name=choice.name,
+    )
+    title = (
+        f"Mount sweep, scene {choice.name}: {config.trials} trials x {config.seeds} seeds per "
+        f"cell from seed {config.seed}"
+    )
+    sys.stdout.write(title + "\n" + format_sweep(rows))
+    if args.json:
+        data = {"scene": choice.name, "trials": config.trials, "seed": config.seed}
+        data |= {"seeds": config.seeds, "rows": rows}
+        _write_atomically(args.json, json.dumps(data, indent=2) + "\n")
+        print(f"json: {args.json}")
+    if args.plot:
+        sweep_chart(args.plot, rows, title)
         print(f"plot: {args.plot}")
     return EXIT_OK
 

@@ -55,6 +55,18 @@ def register(subparsers) -> None:
         metavar="S",
         help=f"simulated seconds per step (0 < S <= {MAX_TIMEOUT:g})",
     )
+    parser.add_argument(
+        "--controller",
+        choices=("dls", "qp"),
+        default="dls",
+        help="dls: the paper's dead-zone damped least squares (default); qp: a lexicographic QP "
+        "with hard joint-limit and collision inequalities",
+    )
+    parser.add_argument(
+        "--no-collisions",
+        action="store_true",
+        help="no collision geometry (the paper's kinematic set-up): tools may pass through objects",
+    )
     parser.set_defaults(func=run)
 
 
@@ -70,7 +82,12 @@ def run(args: argparse.Namespace) -> int:
     if strictly_failed(args, translation):
         return EXIT_FAILED
     robot, scene = load_robot_and_scene(args)
-    options = ExecutionOptions(step_timeout=args.timeout, record_every=0.02 if args.plot else None)
+    options = ExecutionOptions(
+        step_timeout=args.timeout,
+        record_every=0.02 if args.plot else None,
+        mode=args.controller,
+        collisions=not args.no_collisions,
+    )
     report = execute(translation.steps, robot, scene, options)
     if args.plot:
         from symbolink.evaluation.figures import trajectory_figure
@@ -94,13 +111,28 @@ def _value(axis: str, value: float) -> str:
     return f"{value:+.4f} {unit}" if math.isfinite(value) else "nan"
 
 
+def _collision_lines(step) -> list[str]:
+    """The step's closest pairs (the three nearest) and every penetration."""
+    lines = []
+    if step.min_distances:
+        closest = ", ".join(
+            f"{d.first}-{d.second} {d.distance * 1000:+.1f} mm" for d in step.min_distances[:3]
+        )
+        lines.append(f"  closest: {closest}")
+    for p in step.penetrations:
+        lines.append(
+            f"  PENETRATION at {p.time:.2f} s: {p.first} {p.depth * 1000:.1f} mm inside {p.second}"
+        )
+    return lines
+
+
 def _tolerance(axis: str, options) -> str:
     """The completion tolerance an axis is judged with: ``ok`` means value in range ± it."""
     from symbolink.core import LINEAR_AXES
 
     if axis in LINEAR_AXES:
-        return f"± {options.linear_tolerance:g} m"
-    return f"± {options.angular_tolerance:g} rad"
+        return f"± {options.completion_linear:g} m"
+    return f"± {options.completion_angular:g} rad"
 
 
 def format_report(report, translation, options=None) -> str:
@@ -108,10 +140,10 @@ def format_report(report, translation, options=None) -> str:
 
     options = options or ExecutionOptions()
     lines = [
-        f"robot {report.robot}, scene {report.scene}, dt {report.dt} s",
+        f"robot {report.robot}, scene {report.scene}, dt {report.dt} s, controller {report.mode}",
         f"an axis is ok when its value is in its range ± the completion tolerance "
-        f"({options.linear_tolerance:g} m, {options.angular_tolerance:g} rad, "
-        f"force {options.force_tolerance:g} N)",
+        f"({options.completion_linear:g} m, {options.completion_angular:g} rad, "
+        f"force {options.completion_force:g} N)",
     ]
     for step in report.steps:
         status = "reached" if step.reached else f"NOT reached ({step.reason.value})"
@@ -127,7 +159,7 @@ def format_report(report, translation, options=None) -> str:
                 if axis.force_range is not None:
                     text += (
                         f"  force {axis.force:+.2f} in {axis.force_range} "
-                        f"± {options.force_tolerance:g} N"
+                        f"± {options.completion_force:g} N"
                     )
                 lines.append(f"{text}  {mark}")
         for conflict in step.conflicts:
@@ -141,9 +173,12 @@ def format_report(report, translation, options=None) -> str:
             )
         for event in step.events:
             lines.append(f"  {event.kind} at {event.time:.2f} s: {event.message}")
+        lines += _collision_lines(step)
     if translation.ignored:
         lines.append("ignored instructions:")
         lines += [f"  {i.text.strip()[:70]}: {i.reason}" for i in translation.ignored]
     reached = sum(s.reached for s in report.steps)
-    lines.append(f"{reached} of {len(report.steps)} steps reached")
+    lines.append(
+        f"{reached} of {len(report.steps)} steps reached, {len(report.penetrations)} penetrations"
+    )
     return "\n".join(lines) + "\n"

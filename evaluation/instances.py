@@ -104,9 +104,10 @@ def check_reachable(
     reference = scene.object_pose(chain.object)
     options = ExecutionOptions(
         step_timeout=timeout,
-        linear_tolerance=tolerance,
-        angular_tolerance=tolerance,
+        completion_linear=tolerance,
+        completion_angular=tolerance,
         rank_samples=0,
+        collisions=False,  # the paper's protocol is kinematic: no collision geometry
     )
     q0 = start_configuration(robot, scene)
     marked = []

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import multiprocessing
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from symbolink.controller import (
@@ -33,89 +33,10 @@ from symbolink.controller.executor import execute_step
 from symbolink.core import ConstraintSet, Linkage, Translation
 
 from .baseline import pinned_step, relative_values
-from .protocol import PAPER_BOX, PAPER_RESULTS, STEP_NAMES, Box, EvaluationError
+from .protocol import STEP_NAMES, EvaluationConfig, EvaluationError
+from .results import Evaluation, TrialResult
 
-
-@dataclass(frozen=True)
-class EvaluationConfig:
-    """Parameters of one evaluation run. Times in simulated seconds [s], tolerance in m/rad."""
-
-    trials: int = 30
-    seed: int = 0
-    box: Box = PAPER_BOX
-    jobs: int = 1
-    constraint_timeout: float = 60.0
-    pose_timeout: float = 20.0
-    pose_tolerance: float = 0.01
-    reference: str = "oven"
-
-    def __post_init__(self) -> None:
-        if self.trials < 1:
-            raise EvaluationError(f"trials must be >= 1, got {self.trials}")
-        if self.jobs < 1:
-            raise EvaluationError(
-                f"jobs must be >= 1 (on the command line 0 means all cores), got {self.jobs}"
-            )
-
-
-@dataclass(frozen=True)
-class TrialResult:
-    """One oven pose: success and time [s] of every step under both controllers."""
-
-    index: int
-    offset: tuple[float, float, float]
-    constraint: dict[str, bool]
-    pose: dict[str, bool]
-    constraint_time: dict[str, float] = field(default_factory=dict)
-    pose_time: dict[str, float] = field(default_factory=dict)
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "index": self.index,
-            "offset": [round(v, 6) for v in self.offset],
-            "constraint": self.constraint,
-            "pose": self.pose,
-            "constraint_time": {k: round(v, 3) for k, v in self.constraint_time.items()},
-            "pose_time": {k: round(v, 3) for k, v in self.pose_time.items()},
-        }
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """All trials of one run, with the pose-based targets they used."""
-
-    config: EvaluationConfig
-    steps: tuple[str, ...]
-    trials: tuple[TrialResult, ...]
-    pose_targets: dict[str, list[float]]
-    linkage: Linkage
-    tool: str
-
-    def counts(self, controller: str) -> dict[str, int]:
-        """Successes per step and in total for ``controller`` ('constraint' or 'pose')."""
-        counts = {s: sum(getattr(t, controller)[s] for t in self.trials) for s in self.steps}
-        counts["total"] = sum(counts[s] for s in self.steps)
-        return counts
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "trials": self.config.trials,
-            "seed": self.config.seed,
-            "box": list(self.config.box.size),
-            "box_offset": list(self.config.box.offset),
-            "results": {"constraint": self.counts("constraint"), "pose": self.counts("pose")},
-            "paper": PAPER_RESULTS,
-            "protocol": {
-                "constraint_timeout_s": self.config.constraint_timeout,
-                "pose_timeout_s": self.config.pose_timeout,
-                "pose_tolerance": self.config.pose_tolerance,
-                "reference": self.config.reference,
-                "tool": self.tool,
-                "linkage": self.linkage.value,
-                "pose_targets": self.pose_targets,
-            },
-            "per_trial": [t.to_wire() for t in self.trials],
-        }
+__all__ = ["Evaluation", "EvaluationConfig", "LocalPool", "TrialEngine", "TrialResult"]
 
 
 @dataclass(frozen=True)
@@ -126,8 +47,8 @@ class _Setup:
     robot: RobotModel
     scene: Scene
     config: EvaluationConfig
-    offsets: np.ndarray
-    pose_steps: tuple[ConstraintSet, ...]
+    offsets: dict[int, np.ndarray]
+    pose_steps: dict[int, tuple[ConstraintSet, ...]]
 
 
 _SETUP: _Setup | None = None
@@ -159,38 +80,119 @@ def _moved(scene: Scene, reference: str, offset: np.ndarray) -> Scene:
     )
 
 
+def _options(config: EvaluationConfig, mode: str, seed: int, **extra) -> ExecutionOptions:
+    return ExecutionOptions(mode=mode, collisions=config.collisions, seed=seed, **extra)
+
+
 def _run_steps(
-    steps: Sequence[ConstraintSet], robot: RobotModel, scene: Scene, options: ExecutionOptions
-) -> tuple[dict[str, bool], dict[str, float], list[np.ndarray]]:
+    steps: Sequence[ConstraintSet],
+    robot: RobotModel,
+    scene: Scene,
+    options: ExecutionOptions,
+    samples: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    penetration_limit: float = 0.001,
+) -> tuple[dict[str, bool], dict[str, float], list[np.ndarray], tuple[str, ...]]:
+    """Run ``steps`` in sequence from the start configuration. A step succeeds when it reached
+    its ranges and no shape was inside another by more than ``penetration_limit`` [m]; returns
+    (success, time [s], end configuration per step, steps failed by penetration). With
+    ``options.record_every`` set, each step's ``(times [s] from the first step's start, q)`` is
+    appended to ``samples``."""
     q = start_configuration(robot, scene)
-    reached, times, ends = {}, {}, []
+    reached, times, ends, penetrated = {}, {}, [], []
+    elapsed = 0.0
     for index, step in enumerate(steps):
         report = execute_step(step, robot, scene, q, options, index)
-        reached[step.name] = report.reached
+        deep = any(p.depth > penetration_limit for p in report.penetrations)
+        reached[step.name] = report.reached and not deep
         times[step.name] = report.time
+        if deep:
+            penetrated.append(step.name)
         q = report.q_end
         ends.append(q)
-    return reached, times, ends
+        if samples is not None and report.trajectory is not None:
+            samples.append((report.trajectory.times + elapsed, report.trajectory.q))
+            elapsed += report.time + options.dt
+    return reached, times, ends, tuple(penetrated)
 
 
-def _trial(index: int) -> TrialResult:
-    setup = _SETUP
-    assert setup is not None, "the evaluation setup is built before trials run"
+def _physics(setup: _Setup, scene: Scene, samples: list[tuple[np.ndarray, np.ndarray]]):
+    from .physics import replay
+
+    times = np.concatenate([t for t, _ in samples])
+    q = np.concatenate([q for _, q in samples])
+    result = replay(setup.robot, scene, times, q)
+    return {
+        "flipped": result.flipped,
+        "normal_z": round(result.normal_z, 4),
+        "on_oven": result.on_oven,
+    }
+
+
+def run_trial(setup: _Setup, task: tuple[int, int]) -> TrialResult:
+    """Trial ``index`` of ``seed`` (``task``): every constraint-based mode and the pose-based
+    baseline at that trial's oven pose (collisions measured the same way for all)."""
+    seed, index = task
     config = setup.config
-    offset = setup.offsets[index]
-    scene = _moved(setup.scene, config.reference, offset)
-    seed = config.seed * 1_000_003 + index
-    constraint_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=seed)
-    pose_options = ExecutionOptions(
+    scene = _moved(setup.scene, config.reference, setup.offsets[seed][index])
+    rank_seed = seed * 1_000_003 + index
+    limit = config.penetration_limit
+    reached, times, penetrated = {}, {}, {}
+    physics = None
+    for k, mode in enumerate(config.controllers):
+        record = 0.01 if config.physics and k == 0 else None
+        options = _options(
+            config, mode, rank_seed, step_timeout=config.constraint_timeout, record_every=record
+        )
+        samples: list[tuple[np.ndarray, np.ndarray]] = []
+        reached[mode], times[mode], _, penetrated[mode] = _run_steps(
+            setup.steps, setup.robot, scene, options, samples, limit
+        )
+        if record and all(reached[mode].values()):
+            physics = _physics(setup, scene, samples)
+    pose_options = _options(
+        config,
+        "dls",
+        rank_seed,
         step_timeout=config.pose_timeout,
-        linear_tolerance=config.pose_tolerance,
-        angular_tolerance=config.pose_tolerance,
-        seed=seed,
+        completion_linear=config.pose_tolerance,
+        completion_angular=config.pose_tolerance,
         rank_samples=0,
     )
-    c_reached, c_time, _ = _run_steps(setup.steps, setup.robot, scene, constraint_options)
-    p_reached, p_time, _ = _run_steps(setup.pose_steps, setup.robot, scene, pose_options)
-    return TrialResult(index, tuple(float(v) for v in offset), c_reached, p_reached, c_time, p_time)
+    reached["pose"], times["pose"], _, penetrated["pose"] = _run_steps(
+        setup.pose_steps[seed], setup.robot, scene, pose_options, None, limit
+    )
+    offset = tuple(float(v) for v in setup.offsets[seed][index])
+    return TrialResult(seed, index, offset, reached, times, penetrated, physics)  # type: ignore[arg-type]
+
+
+def _pool_trial(task: tuple[int, int]) -> TrialResult:
+    assert _SETUP is not None, "the evaluation setup is built before trials run"
+    return run_trial(_SETUP, task)
+
+
+def _pose_steps(
+    translation: Translation,
+    robot: RobotModel,
+    scene: Scene,
+    config: EvaluationConfig,
+    seed: int,
+    tool: str,
+    linkage: Linkage,
+) -> tuple[dict[str, list[float]], tuple[ConstraintSet, ...]]:
+    """The pose-based targets of ``seed``: one constraint-based trial at the nominal pose."""
+    nominal_options = _options(
+        config, config.controllers[0], seed, step_timeout=config.constraint_timeout
+    )
+    _, _, ends, _ = _run_steps(translation.steps, robot, scene, nominal_options)
+    targets = {
+        step.name: relative_values(q, robot, scene, linkage, tool, config.reference)
+        for step, q in zip(translation.steps, ends, strict=True)
+    }
+    steps = tuple(
+        pinned_step(name, linkage, tool, config.reference, values)
+        for name, values in targets.items()
+    )
+    return {k: [round(float(v), 6) for v in values] for k, values in targets.items()}, steps
 
 
 def run_evaluation(
@@ -199,52 +201,81 @@ def run_evaluation(
     scene: Scene,
     config: EvaluationConfig,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    scene_name: str = "pancake",
+    tool_mount: dict[str, object] | None = None,
+    engine: TrialEngine | None = None,
 ) -> Evaluation:
-    """Run every trial (in ``config.jobs`` processes); ``progress(done, total)`` after each."""
+    """Run every trial of every seed on ``engine`` (default: the local pool of ``config.jobs``
+    processes); ``progress(done, total)`` after each."""
     global _SETUP
     tool, linkage = _check_plan(translation, config.reference)
-    steps = translation.steps
-    step_names = tuple(s.name for s in steps)
+    step_names = tuple(s.name for s in translation.steps)
     missing = [s for s in STEP_NAMES if s not in step_names]
     if missing:
         raise EvaluationError(
             f"the plan lacks the pancake steps {missing}; it has {list(step_names)}"
         )
-
-    # The pose-based targets: one constraint-based trial at the nominal pose.
-    nominal_options = ExecutionOptions(step_timeout=config.constraint_timeout, seed=config.seed)
-    _, _, ends = _run_steps(steps, robot, scene, nominal_options)
-    targets = {
-        step.name: relative_values(q, robot, scene, linkage, tool, config.reference)
-        for step, q in zip(steps, ends, strict=True)
-    }
-    pose_steps = tuple(
-        pinned_step(name, linkage, tool, config.reference, values)
-        for name, values in targets.items()
-    )
-    offsets = config.box.sample(config.trials, config.seed)
-    _SETUP = _Setup(steps, robot, scene, config, offsets, pose_steps)
+    seeds = tuple(config.seed + k for k in range(config.seeds))
+    targets, pose_steps, offsets = {}, {}, {}
+    for seed in seeds:
+        targets[seed], pose_steps[seed] = _pose_steps(
+            translation, robot, scene, config, seed, tool, linkage
+        )
+        offsets[seed] = config.box.sample(config.trials, seed)
+    setup = _Setup(translation.steps, robot, scene, config, offsets, pose_steps)
+    tasks = [(seed, i) for seed in seeds for i in range(config.trials)]
+    engine = engine or LocalPool(config.jobs)
+    _SETUP = setup
     try:
-        results: list[TrialResult] = []
-        if config.jobs == 1:
-            for i in range(config.trials):
-                results.append(_trial(i))
-                if progress:
-                    progress(len(results), config.trials)
-        else:
-            context = multiprocessing.get_context("fork")
-            with context.Pool(config.jobs) as pool:
-                for result in pool.imap(_trial, range(config.trials)):
-                    results.append(result)
-                    if progress:
-                        progress(len(results), config.trials)
+        results = engine.run(setup, tasks, progress)
     finally:
         _SETUP = None
     return Evaluation(
         replace(config),
         step_names,
         tuple(results),
-        {k: [round(float(v), 6) for v in values] for k, values in targets.items()},
+        targets,
         linkage,
         tool,
+        scene_name,
+        tool_mount,
     )
+
+
+class TrialEngine:
+    """Where trials run: :meth:`run` returns one :class:`TrialResult` per task, in task order."""
+
+    def run(
+        self,
+        setup: _Setup,
+        tasks: Sequence[tuple[int, int]],
+        progress: Callable[[int, int], None] | None,
+    ) -> list[TrialResult]:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class LocalPool(TrialEngine):
+    """The default: this process (``jobs`` = 1) or a fork-based process pool."""
+
+    jobs: int = 1
+
+    def run(self, setup, tasks, progress):
+        results: list[TrialResult] = []
+        if self.jobs == 1:
+            iterator = (run_trial(setup, task) for task in tasks)
+            pool = None
+        else:
+            pool = multiprocessing.get_context("fork").Pool(self.jobs)
+            iterator = pool.imap(_pool_trial, tasks)
+        try:
+            for result in iterator:
+                results.append(result)
+                if progress:
+                    progress(len(results), len(tasks))
+        finally:
+            if pool is not None:
+                pool.close()
+                pool.join()
+        return results

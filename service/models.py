@@ -43,6 +43,9 @@ RangeWire = Annotated[
 ]
 SixRanges = Annotated[list[RangeWire], Field(min_length=6, max_length=6)]
 
+#: The linkage kinds, from the core enum (one place: a new kind needs no edit here).
+LinkageName = Literal[tuple(kind.value for kind in Linkage)]  # type: ignore[valid-type]
+
 #: The step a plan of bare triples (no ``steps``) is put in, as for text without ``(plan ...)``.
 DEFAULT_STEP = "main"
 
@@ -286,7 +289,7 @@ class ChainWire(_Strict):
     range [lo, hi] (null = unbounded), a force range and a weight (0 = free), as in the
     wire format (docs/wire-format.md)."""
 
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     tool: Name
     object: Name
     axes: list[str] | None = Field(
@@ -381,7 +384,7 @@ class ConflictOut(_Answer):
 
 
 class ChainOut(_Answer):
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     tool: str
     object: str
     axes: list[str]
@@ -510,7 +513,7 @@ class ObjectOut(_Answer):
     classes: list[str]
     soma_class: str | None = Field(description="The SOMA class it is aligned with (IRI).")
     knowrob_class: str | None = Field(description="The legacy KnowRob class, where one exists.")
-    linkage: Literal["cylindrical", "cartesian"]
+    linkage: LinkageName
     sizes: dict[str, float] = Field(description="[m]: length, width, height, radius, ...")
     parts: dict[str, str]
     part_of: str | None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -60,9 +61,11 @@ def test_convergence_from_random_starts(make_chain, robot, scene):
 
 
 def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, scene):
-    report = execute(make_pancake_steps(), robot, scene)
+    # without geometry (the paper's kinematic set-up) every step is reached
+    report = execute(make_pancake_steps(), robot, scene, ExecutionOptions(collisions=False))
     assert [s.name for s in report.steps] == ["approach", "under", "lift", "flip"]
     assert report.reached, [(s.name, s.reason) for s in report.steps]
+    assert report.to_wire()["steps"][0]["min_distances"] == []
     _, over_oven = _blade_in(robot, scene, report.q_final, "oven")
     assert over_oven[2] > 0.15 - 0.015  # keep over: height > 0.15 above the oven's centre
     assert np.hypot(over_oven[0], over_oven[1]) < 0.15 + 0.015
@@ -71,10 +74,37 @@ def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, s
     assert rotation[2, 2] == pytest.approx(math.cos(0.6 * math.pi), abs=0.15)
 
 
+@pytest.mark.parametrize("mode", ["dls", "qp"])
+def test_with_collisions_no_pancake_step_enters_an_object(mode, make_pancake_steps, robot, scene):
+    """'under' asks for the blade 5-20 mm below the pancake's centre, i.e. inside the oven (its
+    top is 5 mm below that centre): with geometry the dampers stop the blade above the oven
+    and the step times out; the others are reached. No shape ever enters another."""
+    options = ExecutionOptions(mode=mode, step_timeout=4.0)
+    report = execute(make_pancake_steps(), robot, scene, options)
+    reached = {s.name: s.reached for s in report.steps}
+    assert reached == {"approach": True, "under": False, "lift": True, "flip": True}
+    assert report.penetrations == ()
+    under = report.step("under")
+    blade_oven = next(d for d in under.min_distances if d.pair == ("spatula.blade", "oven"))
+    # the blade may touch the oven (contact distance 1 mm) and came close; the straight
+    # handle (12 mm radius, not allowed to touch) is what holds the spatula up: some pair
+    # ends at its safety distance, none below it
+    assert blade_oven.safety_distance == pytest.approx(0.001)
+    assert 0.0 < blade_oven.distance < 0.03
+    closest = min(under.min_distances, key=lambda d: d.distance - d.safety_distance)
+    assert closest.distance - closest.safety_distance < 2e-3
+    assert all(d.distance >= d.safety_distance - 1e-3 for d in under.min_distances)
+    wire = report.to_wire()
+    assert wire["controller"] == mode and wire["penetrations"] == 0
+    assert wire["steps"][1]["min_distances"][0]["distance"] == pytest.approx(
+        under.min_distances[0].distance
+    )
+
+
 def test_moved_oven_is_still_handled(make_pancake_steps, robot, scene):
     position = scene.object_pose("oven").translation + np.array([0.1, 0.1, -0.15])
     moved = scene.with_object_pose("oven", Pose.from_rpy(position, [0, 0, 0.4]))
-    report = execute(make_pancake_steps(), robot, moved)
+    report = execute(make_pancake_steps(), robot, moved, ExecutionOptions(collisions=False))
     assert report.reached, [(s.name, s.reason) for s in report.steps]
 
 
@@ -284,3 +314,33 @@ def test_step_controller_checks_its_configuration(make_chain, robot, scene):
         controller.command(np.full(7, np.nan))
     qdot = controller.command([0.0, 0.3, 0.0, -1.2, 0.0, 0.6, 0.0])  # a list is converted
     assert qdot.shape == (7,) and np.isfinite(qdot).all()
+
+
+def test_qp_mode_keeps_co_on_level_0_while_cf_on_level_1_flips(make_pancake_steps, robot, scene):
+    """The pancake plan with the flip step's co (keep over the oven) on level 0 and cf (flip) on
+    level 1, in QP mode: co holds throughout the flip and cf is still reached."""
+    steps = make_pancake_steps()
+    flip = steps[3]
+    co, cf = (next(c for c in flip.constraints if c.object == name) for name in ("oven", "world"))
+    prioritised = ConstraintSet.build(
+        "flip", [dataclasses.replace(co, priority=0), dataclasses.replace(cf, priority=1)]
+    )
+    options = ExecutionOptions(mode="qp", step_timeout=4.0)
+    report = execute([*steps[2:3], prioritised], robot, scene, options)
+    step = report.step("flip")
+    assert step.reached and step.penetrations == ()
+    assert [(c.object, c.priority) for c in step.chains] == [("oven", 0), ("world", 1)]
+    keep = next(m for m in step.monitors if m.object == "oven")
+    assert keep.held_throughout
+
+
+def test_qp_mode_a_lower_level_cannot_pull_a_higher_one_off(make_chain, robot, scene):
+    high = make_chain(CYL, "world", {"height": (0.25, 0.27)}, priority=0)
+    low = make_chain(CYL, "world", {"height": (0.5, INF)}, priority=1)
+    options = ExecutionOptions(mode="qp", step_timeout=2.0)
+    report = execute([ConstraintSet.build("both", [high, low])], robot, scene, options)
+    step = report.steps[0]
+    assert not step.reached  # level 1 cannot be met
+    heights = {c.priority: c.axes[0] for c in step.chains}
+    assert heights[0].satisfied and 0.25 - 0.015 <= heights[0].value <= 0.27 + 0.015
+    assert not heights[1].satisfied
