@@ -1,0 +1,168 @@
+"""Which blade motion flips the pancake in the physics check's MuJoCo model? (issue 10)
+
+The blade follows a scripted pose (no arm, no controller) in exactly the model of
+``evaluation/physics.py`` (same MJCF, parameters and flipped criterion), at the paper scene's
+nominal pose: slide horizontally along world +x, the blade's centre from 0.14 m before the
+pancake's axis until its tip is ``reach`` [m] past the axis, in ``slide`` [s] (or, with
+``gain``, converging as the controller's Eq. 2a does: speed = gain x remaining distance), the
+blade's centre ``height`` [m] above the oven's top (the blade is 3 mm thick: 0.0015 = lying on
+the oven); lift 0.2 m in 1 s; turn about the blade's long axis by ``angle`` [rad] in ``turn``
+[s] (with ``gain``: converging at that rate); hold; settle 1.5 s.
+
+    .venv/bin/python scripts/physics_motions.py [N]   # the first N motions (default all, ~1 min)
+    .venv/bin/python scripts/physics_motions.py --figure F.png   # frames of the flipping slide
+
+prints one line per motion: the pancake's final normal z, whether it is on the oven, flipped,
+and where it was at the end of the slide and of the lift (z > 0.9 m: it was on the blade).
+Figures: docs/evaluation.md (Results, "Physics").
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+BLADE = (0.10, 0.08, 0.003)
+HALF_LENGTH = BLADE[0] / 2  # the blade frame is at its centre
+
+
+def _rx(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def run(
+    scene,
+    height=0.0015,
+    reach=0.05,
+    slide=0.15,
+    angle=np.pi,
+    turn=0.5,
+    lift=0.2,
+    gain=None,
+    frames=None,
+):
+    import mujoco
+    from symbolink.evaluation.physics import PhysicsParameters, _mjcf, _quaternion_wxyz
+
+    params = PhysicsParameters()
+    oven = scene.object_pose("oven").translation
+    shape = scene.objects["oven"].shape
+    pancake = scene.object_pose("pancake").translation
+    top = oven[2] + shape.height / 2
+    model = mujoco.MjModel.from_xml_string(_mjcf(scene, BLADE, params))
+    data = mujoco.MjData(model)
+    blade = model.body("blade").id
+    address = model.jnt_qposadr[model.body_jntadr[blade]]
+    body = model.body("pancake").id
+    start = pancake[0] - 0.14  # the blade centre where the approach leaves it
+    end = pancake[0] + reach - HALF_LENGTH
+    z = top + height
+
+    def command(t: float) -> tuple[np.ndarray, np.ndarray]:
+        x, up, a = end, lift, angle
+        if t < slide and gain is not None:  # as the controller's Eq. 2a: speed = gain x error
+            x, up, a = end + (start - end) * np.exp(-gain * t), 0.0, 0.0
+        elif t < slide:
+            x, up, a = start + (end - start) * t / slide, 0.0, 0.0
+        elif t < slide + 1.0:
+            up, a = lift * (t - slide), 0.0
+        elif t < slide + 1.0 + turn and gain is not None:
+            a = angle * (1.0 - np.exp(-gain * (t - slide - 1.0)))
+        elif t < slide + 1.0 + turn:
+            a = angle * (t - slide - 1.0) / turn
+        return np.array([x, pancake[1], z + up]), _quaternion_wxyz(_rx(a))
+
+    position, quaternion = command(0.0)
+    data.mocap_pos[0], data.mocap_quat[0] = position, quaternion
+    data.qpos[address : address + 3] = position
+    data.qpos[address + 3 : address + 7] = quaternion
+    mujoco.mj_forward(model, data)
+    seen = {}
+    next_frame = 0.0
+    while data.time < slide + 1.0 + turn + params.settle:
+        data.mocap_pos[0], data.mocap_quat[0] = command(data.time)
+        mujoco.mj_step(model, data)
+        for name, moment in (("after slide", slide), ("after lift", slide + 1.0)):
+            if name not in seen and data.time >= moment:
+                seen[name] = data.xpos[body].round(3).tolist()
+        if frames is not None and next_frame <= data.time <= slide + turn + 1.6:
+            next_frame += 0.1
+            frames.append(
+                {
+                    "time": np.array(data.time),
+                    "blade_pos": data.xpos[blade].copy(),
+                    "blade_mat": data.xmat[blade].reshape(3, 3).copy(),
+                    "pancake_pos": data.xpos[body].copy(),
+                    "pancake_mat": data.xmat[body].reshape(3, 3).copy(),
+                }
+            )
+    centre = data.xpos[body]
+    normal_z = float(data.xmat[body][8])
+    on_oven = bool(
+        np.hypot(*(centre[:2] - oven[:2])) <= shape.radius
+        and top - 0.005 <= centre[2] <= top + params.on_oven_height
+    )
+    return normal_z, on_oven, seen
+
+
+MOTIONS = (
+    # constant speed along the slide, a constant-rate turn over ``turn`` seconds
+    {"height": 0.005, "reach": 0.05, "slide": 0.15},  # blade at the pancake's centre plane
+    {"height": 0.0015, "reach": 0.01, "slide": 1.0},  # on the oven, slow, tip just past axis
+    {"height": 0.0015, "reach": 0.05, "slide": 0.6},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.3},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.25},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.2},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.15},  # 0.19 m in 0.15 s: flips
+    {"height": 0.0015, "reach": 0.03, "slide": 0.15},
+    {"height": 0.0015, "reach": 0.0, "slide": 0.08},
+    {"height": 0.0025, "reach": 0.05, "slide": 0.15},
+    {"height": 0.0035, "reach": 0.05, "slide": 0.15},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.15, "angle": 0.6 * np.pi},  # the paper's angle
+    {"height": 0.0015, "reach": 0.05, "slide": 0.15, "turn": 0.8},
+    {"height": 0.0015, "reach": 0.05, "slide": 0.15, "angle": 0.6 * np.pi, "turn": 0.25},
+    # as the controller's Eq. 2a: slide and turn converge at rate ``gain`` [1/s]
+    {"height": 0.0015, "reach": 0.05, "slide": 1.5, "gain": 4.0, "angle": 0.6 * np.pi},
+    {"height": 0.0015, "reach": 0.05, "slide": 1.5, "gain": 4.0},
+    {"height": 0.0015, "reach": 0.15, "slide": 1.5, "gain": 4.0},
+    {"height": 0.0015, "reach": 0.05, "slide": 1.0, "gain": 8.0},
+    {"height": 0.0015, "reach": 0.05, "slide": 1.0, "gain": 12.0},
+    {"height": 0.0015, "reach": 0.05, "slide": 1.0, "gain": 12.0, "angle": 0.6 * np.pi},
+)
+
+
+def main() -> None:
+    from symbolink.controller import load_robot
+    from symbolink.evaluation.scenes import choose_scene, load_choice
+
+    _, scene = load_choice(choose_scene(None, None), load_robot(None))
+    import sys
+
+    if sys.argv[1:2] == ["--figure"]:
+        from pathlib import Path
+
+        from symbolink.evaluation.physics import PhysicsResult
+        from symbolink.evaluation.physics_figure import physics_frames_figure
+
+        frames: list[dict[str, np.ndarray]] = []
+        normal_z, on_oven, _ = run(scene, frames=frames)
+        result = PhysicsResult(normal_z < 0 and on_oven, normal_z, (0.0, 0.0, 0.0), on_oven)
+        title = (
+            "scripted: blade on the oven, 0.19 m in 0.15 s to 5 cm past the axis; "
+            "lift 0.2 m; turn pi in 0.5 s"
+        )
+        physics_frames_figure(
+            Path(sys.argv[2]), replace(result, frames=tuple(frames)), scene, title
+        )
+        return
+    chosen = MOTIONS[: int(sys.argv[1])] if len(sys.argv) > 1 else MOTIONS
+    for motion in chosen:
+        normal_z, on_oven, seen = run(scene, **motion)
+        flipped = normal_z < 0 and on_oven
+        print(f"{motion}: normal_z={normal_z:+.3f} on_oven={on_oven} flipped={flipped} {seen}")
+
+
+if __name__ == "__main__":
+    main()
