@@ -58,3 +58,31 @@ def test_cli_physics_adds_the_documented_keys(tmp_path, capsys):
     reached_all = all(data["per_trial"][0]["constraint"].values())
     assert physics["trials_all_steps"] == int(reached_all)
     assert (data["per_trial"][0]["physics"] is None) == (not reached_all)
+
+
+def _motions():
+    """scripts/physics_motions.py (scripted blade poses in the replay's model)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "scripts" / "physics_motions.py"
+    spec = importlib.util.spec_from_file_location("physics_motions", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_model_can_flip_a_pancake_but_not_at_the_controllers_speed(robot):
+    """docs/evaluation.md's diagnosis: a blade lying on the oven that slides under the pancake
+    at ~1 m/s, lifts and turns by pi in 0.5 s flips it; the same path at Eq. 2a's K_p = 4 /s,
+    or at the pancake's centre plane, pushes it across the oven instead."""
+    motions = _motions()
+    _, scene = _paper(robot)
+    normal_z, on_oven, seen = motions.run(scene, height=0.0015, reach=0.05, slide=0.15)
+    assert normal_z < 0 and on_oven
+    assert seen["after lift"][2] > 0.9  # it was on the blade
+    for motion in ({"slide": 1.5, "gain": 4.0}, {"height": 0.005}):
+        normal_z, on_oven, seen = motions.run(scene, **motion)
+        assert normal_z > 0.99 and on_oven
+        assert seen["after lift"][2] < 0.8  # left on the oven, pushed
+        assert seen["after lift"][0] > scene.object_pose("pancake").translation[0] + 0.05
