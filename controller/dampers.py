@@ -53,6 +53,8 @@ class CollisionDampers:
         self._slack = np.zeros(self.size)  # d − d_i [m] at that measurement
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
+        self._trial_data = model.createData()  # the look-ahead of safe_fraction
+        self._trial_geometry = pin.GeometryData(collisions.geometry)
 
     def measure(self, data: pin.Data, q: np.ndarray | None = None) -> np.ndarray:
         """Every pair's signed distance [m] at the joint placements in ``data`` (``oMi`` set).
@@ -92,6 +94,28 @@ class CollisionDampers:
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
         return bool(self.size) and bool((self.distances < self._activation).any())
+
+    def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
+        """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
+        within reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
+        configuration (the damper rows are linear; near a shape's edge or at full speed the
+        true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
+        near = np.flatnonzero(self.distances < self._activation)
+        if not near.size:
+            return 1.0
+        floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
+        model, data = self._model, self._trial_data
+        geometry, trial = self._geometry, self._trial_geometry
+        alpha = 1.0
+        for _ in range(5):
+            pin.forwardKinematics(model, data, q + (alpha * dt) * qdot)
+            pin.updateGeometryPlacements(model, data, geometry, trial)
+            after = [pin.computeDistance(geometry, trial, i).min_distance for i in near.tolist()]
+            self.queries += near.size
+            if (np.array(after) >= floor).all():
+                return alpha
+            alpha *= 0.5
+        return 0.0
 
     def approach_bound(self, qdot: np.ndarray) -> float:
         """[m/s] no two shapes approach faster than this under the joint velocity ``qdot``."""

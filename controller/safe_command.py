@@ -9,7 +9,10 @@
 
 Bounds per joint [rad/s]: ``max(−v_max, (q_lo − q)/dt) <= q̇ <= min(v_max, (q_hi − q)/dt)``.
 A QP without solution falls back (zero velocity, or the last feasible level's solution) and the
-cycle is recorded in :attr:`SafeCommand.fallbacks`.
+cycle is recorded in :attr:`SafeCommand.fallbacks`. Near a shape, the command is finally checked
+one cycle ahead with coal and scaled down (½, ¼, … 0) until no pair drops below
+``min(d, d_s)`` (:meth:`.CollisionDampers.safe_fraction`): the dampers are linear, a box's edge
+sliding over a cylinder at full speed is not.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ class SafeCommand:
         self._q_upper = robot.q_upper
         self._v_max = robot.velocity_limit
         self._inverse_dt = 1.0 / dt
+        self._dt = dt
         self.dampers: CollisionDampers | None = None
         if parameters is not None and robot.geometry.ngeoms:
             model = CollisionModel(robot, scene, parameters, contacts, compliant)
@@ -91,13 +95,18 @@ class SafeCommand:
         approach = dampers.approach_bound(qdot)
         hard = self.hard(q, data, measured=True, approach=approach)
         if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
-            return qdot
+            return self._look_ahead(q, qdot)
         if hard.G.shape[0] < int(dampers.active_count):  # the projection moves q̇: all rows
             hard = self.hard(q, data, measured=True)
         result = project(qdot, hard)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, 0))
-        return result.velocity
+        return self._look_ahead(q, result.velocity)
+
+    def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt) if self.dampers else 1.0
+        return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(
         self,
@@ -112,7 +121,9 @@ class SafeCommand:
         result = solve_lexicographic(levels, self.hard(q, data), damping, secondary)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, result.level or 0))
-        return result.velocity
+        if self.dampers is None or not self.dampers.active:
+            return result.velocity
+        return self._look_ahead(q, result.velocity)
 
     @property
     def distances(self) -> np.ndarray:
