@@ -97,13 +97,17 @@ class CollisionDampers:
 
     def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
         """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
-        within reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
+        the command can reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
         configuration (the damper rows are linear; near a shape's edge or at full speed the
         true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
-        near = np.flatnonzero(self.distances < self._activation)
+        # only a pair closer to its floor than the command's rigorous one-cycle approach bound
+        # (|Δp| <= Σ_j L_j |Δq_j|, chords included) can end below it
+        floor = np.minimum(self.distances, self._safety) - PENETRATION_TOLERANCE
+        reach = self.approach_bound(qdot) * dt
+        near = np.flatnonzero(self.distances - floor <= reach)
         if not near.size:
             return 1.0
-        floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
+        floor = floor[near]
         model, data = self._model, self._trial_data
         geometry, trial = self._geometry, self._trial_geometry
         alpha = 1.0
