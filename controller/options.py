@@ -72,6 +72,10 @@ class ExecutionOptions:
     dampers: DamperParameters = field(default_factory=DamperParameters)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.dampers, DamperParameters):
+            raise ControllerError(
+                f"option dampers must be a DamperParameters, got {type(self.dampers).__name__}"
+            )
         if self.mode not in MODES:
             raise ControllerError(
                 f"option mode must be one of {', '.join(MODES)}, got {self.mode!r}",

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .errors import ControllerError
+
 #: K_p [1/s] of Eq. 2a.
 GAIN = 4.0
 #: Margins of Eq. 2a/2b: [m] on linear axes, [rad] on angular ones.
@@ -47,9 +49,9 @@ class DamperParameters:
         for name in ("influence_distance", "safety_distance", "contact_distance", "gain"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"damper {name} must be a finite number > 0, got {value!r}")
+                raise ControllerError(f"damper {name} must be a finite number > 0, got {value!r}")
         if not max(self.safety_distance, self.contact_distance) < self.influence_distance:
-            raise ValueError(
+            raise ControllerError(
                 "damper safety and contact distances must be below the influence distance, got "
                 f"{self.safety_distance}, {self.contact_distance} and {self.influence_distance} m"
             )

@@ -64,3 +64,16 @@ def test_projection_keeps_a_safe_command_and_moves_an_unsafe_one():
     expected = command.copy()
     expected[2] = 0.1
     np.testing.assert_allclose(result.velocity, expected, atol=1e-7)
+
+
+def test_bad_modes_and_damper_parameters_are_controller_errors():
+    from symbolink.controller import ControllerError, DamperParameters, ExecutionOptions
+
+    with pytest.raises(ControllerError, match="mode must be one of dls, qp"):
+        ExecutionOptions(mode="pid")
+    with pytest.raises(ControllerError, match="below the influence distance"):
+        DamperParameters(safety_distance=0.2)
+    with pytest.raises(ControllerError, match="gain must be a finite number > 0"):
+        DamperParameters(gain=float("nan"))
+    with pytest.raises(ControllerError, match="must be a DamperParameters"):
+        ExecutionOptions(dampers={"gain": 1.0})
