@@ -433,6 +433,7 @@ class _Strict(BaseModel):
 #: Lax as containers only (json.loads gives lists); their numbers are strict.
 _Vec3 = Annotated[tuple[float, float, float], Strict(False)]
 _Vec4 = Annotated[tuple[float, float, float, float], Strict(False)]
+_NamePair = Annotated[tuple[str, str], Strict(False)]
 
 
 class _PoseFile(_Strict):
@@ -504,7 +505,7 @@ class _SceneFile(_Strict):
     robot: _RobotFile
     objects: dict[str, _ObjectFile]
     contacts: list[_ContactFile] = []
-    allowed_collisions: list[tuple[str, str]] = []
+    allowed_collisions: list[_NamePair] = []
 
 
 def bundled_scene_path() -> Path:

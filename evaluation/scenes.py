@@ -46,7 +46,7 @@ class ToolMount:
     quaternion_xyzw: tuple[float, float, float, float] | None
 
     def apply(self, robot: RobotModel) -> RobotModel:
-        """``robot`` with the blade here and the handle cranked by :data:`HANDLE_CRANK`."""
+        """``robot`` with the blade here (the handle follows it, tilted by :data:`HANDLE_CRANK`)."""
         from symbolink.controller.tool_mount import mount_tool, tool_in_parent
 
         if self.position_m is None or self.quaternion_xyzw is None:
@@ -77,11 +77,11 @@ def _hand_position() -> tuple[float, float, float]:
     return tuple(float(v) for v in along + np.array([0.0, 0.0, 0.10]))  # type: ignore[return-value]
 
 
-#: The handle rises 30° out of the blade's plane behind the blade (a kitchen turner's offset
-#: handle). With the URDF's straight handle (a 24 mm cylinder in the plane of a 3 mm blade) no
-#: blade can lie flat on the oven without the handle entering it, so 'under' is impossible once
-#: collisions count. Applied to every mount alike.
-HANDLE_CRANK = math.radians(30.0)
+#: How far a mount tilts the handle out of the blade's plane [rad]: none, because the bundled
+#: URDF's handle is already a kitchen turner's offset handle (it rises 30° from the blade's rear
+#: edge; with a straight 24 mm handle in the plane of a 3 mm blade no blade could lie flat on the
+#: oven without the handle entering it). A mount moves the handle's shapes with the blade.
+HANDLE_CRANK = 0.0
 
 #: The authors' released harness (SPEC §9): blade frame in the flange frame.
 AUTHORS_MOUNT = ToolMount("authors", (0.124, -0.266, 0.126), (-0.092, 0.038, -0.381, 0.919))

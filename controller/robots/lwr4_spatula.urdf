@@ -233,12 +233,18 @@
       <mass value="0.15"/>
       <inertia ixx="0.00002" ixy="0" ixz="0" iyy="0.0012" iyz="0" izz="0.0012"/>
     </inertial>
+    <!-- A kitchen turner's offset handle: it rises 30 degrees out of the blade's plane, its near
+         end 25 mm above the blade's rear edge (the thin neck joining them is not modelled), so
+         the blade can lie flat on a surface and slide under a pancake without the handle
+         entering either. Its far end is 0.25 m behind the blade's centre along the tilted
+         handle: centre (0.25 - 0.25 cos 30 + 0.10 cos 30, 0, 0.25 sin 30 - 0.10 sin 30);
+         axis rotated 120 deg about y. -->
     <visual>
-      <origin xyz="0.10 0 0" rpy="0 1.57079632679490 0"/>
+      <origin xyz="0.12010 0 0.075" rpy="0 2.09439510239320 0"/>
       <geometry><cylinder radius="0.012" length="0.20"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0.10 0 0" rpy="0 1.57079632679490 0"/>
+      <origin xyz="0.12010 0 0.075" rpy="0 2.09439510239320 0"/>
       <geometry><cylinder radius="0.012" length="0.20"/></geometry>
     </collision>
   </link>

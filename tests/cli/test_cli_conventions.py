@@ -66,7 +66,7 @@ def test_run_shows_the_completion_tolerance_each_axis_is_judged_with(stdin, caps
     assert main(["run", "-", "--timeout", "20"]) == 0
     out = capsys.readouterr().out
     assert "ok when its value is in its range ± the completion tolerance (0.015 m, 0.05 rad" in out
-    assert "in [0.215, +inf] ± 0.015 m  ok" in out
+    assert "in [0.2015, +inf] ± 0.015 m  ok" in out
     assert "in [-0.05, 0.05] ± 0.05 rad  ok" in out
 
 

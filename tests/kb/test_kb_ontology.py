@@ -263,6 +263,6 @@ def test_stats_count_the_knowledge(kb):
     stats = kb.stats()
     assert stats["actions"] == 11
     assert stats["phrases"] == len(kb.phrases) >= 30
-    assert stats["rules"] == 18
+    assert stats["rules"] == 20
     assert stats["objects"] == len(kb.objects) >= 10
     assert stats["force_actions"] == 1

@@ -56,14 +56,17 @@ def test_paper_designator_shows_the_spatula_pancake_height_bound(page, studio_ur
     assert status == 200
     chain = next(c for c in answer["steps"][0]["chains"] if c["object"] == "pancake")
     lo, hi = chain["positions"][chain["axes"].index("height")]
-    assert lo is None and hi is not None and hi < 0  # under: the blade's top below the pancake
+    # under a pancake resting on the oven: the blade between the oven's top and the pancake's
+    # centre plane (sizes from the ontology)
+    assert lo is not None and hi is not None and lo < hi <= 0
 
     row = page.locator("tr[data-tool='spatula.blade'][data-object='pancake'][data-axis='height']")
     assert row.count() == 1
     assert float(row.get_attribute("data-hi")) == hi
-    assert row.get_attribute("data-lo") == ""
+    assert float(row.get_attribute("data-lo")) == lo
     cells = row.locator("td")
-    assert cells.nth(1).inner_text() == f"≤ {hi:g} m".replace("-", "−")
+    shown = f"[{lo:g}, {0.0 if hi == 0 else hi:g}] m".replace("-", "−")
+    assert cells.nth(1).inner_text() == shown
     assert cells.nth(2).inner_text() == "1"  # weighted
     assert "under" in cells.nth(3).inner_text()  # the source instruction
 
