@@ -10,7 +10,7 @@ import numpy as np
 from .designator import NO_SPAN, Span
 from .errors import ConstraintError
 from .linkage import Linkage
-from .ranges import INF, Range
+from .ranges import INF, Range, wire_number
 
 
 class Mode(StrEnum):
@@ -52,8 +52,8 @@ class AxisRule:
         wire: dict[str, object] = {
             "axis": self.axis,
             "relation": self.relation.value,
-            "offset": self.offset,
-            "tolerance": self.tolerance,
+            "offset": wire_number(self.offset),
+            "tolerance": wire_number(self.tolerance),
         }
         if self.kind is not RuleKind.POSITION:
             wire["kind"] = self.kind.value

@@ -10,6 +10,12 @@ from .errors import ConstraintError
 INF = math.inf
 
 
+def wire_number(value: float) -> float:
+    """``value`` rounded to 1e-12 of its unit for the wire, so interval arithmetic's float noise
+    (``-0.006500000000000001``) does not reach an answer."""
+    return round(value, 12)
+
+
 @dataclass(frozen=True, slots=True)
 class Range:
     """A closed interval ``[lo, hi]`` in the axis' unit ([m], [rad] or [N]).
@@ -64,8 +70,8 @@ class Range:
         (``-0.006500000000000001``) does not reach the wire.
         """
         return [
-            None if self.lo == -INF else round(self.lo, 12),
-            None if self.hi == INF else round(self.hi, 12),
+            None if self.lo == -INF else wire_number(self.lo),
+            None if self.hi == INF else wire_number(self.hi),
         ]
 
     @classmethod
