@@ -209,11 +209,13 @@ def execute(
     scene: Scene,
     options: ExecutionOptions | None = None,
     q_start: Sequence[float] | np.ndarray | None = None,
+    on_step: Callable[[int, StepReport], None] | None = None,
 ) -> ExecutionReport:
     """Execute ``steps`` in order from ``q_start`` (default: the scene's) and report each.
 
     A failed step (timeout or incompatible) does not stop the sequence: the next step starts
-    from where the robot is.
+    from where the robot is. ``on_step(index, report)``, when given, is called after each step
+    (a service reports progress with it).
     """
     opts = options or ExecutionOptions()
     if isinstance(steps, Translation):
@@ -229,6 +231,8 @@ def execute(
         report = execute_step(step, robot, scene, q, opts, index)
         reports.append(report)
         q = report.q_end
+        if on_step is not None:
+            on_step(index, report)
     return ExecutionReport(
         robot=robot.name,
         scene=scene.name,

@@ -71,28 +71,17 @@ def _execute(
     steps: tuple[Any, ...],
     options: dict[str, Any],
 ) -> tuple[Any, ...]:
-    from symbolink.controller import (
-        ExecutionOptions,
-        ExecutionReport,
-        execute_step,
-        start_configuration,
-    )
+    from symbolink.controller import ExecutionOptions, execute
 
     from .pipeline import encode
 
     robot = runtime.robot(robot_name)
     world = runtime.scene(scene)
-    opts = ExecutionOptions(**options)
-    q = start_configuration(robot, world, None)
-    reports = []
-    for index, step in enumerate(steps):
-        report = execute_step(step, robot, world, q, opts, index)
-        reports.append(report)
-        q = report.q_end
-        conn.send(("progress", index + 1, step.name, report.reached, report.time))
-    whole = ExecutionReport(
-        robot=robot.name, scene=world.name, dt=opts.dt, steps=tuple(reports), q_final=q.copy()
-    )
+
+    def progress(index: int, report: Any) -> None:
+        conn.send(("progress", index + 1, report.name, report.reached, report.time))
+
+    whole = execute(steps, robot, world, ExecutionOptions(**options), on_step=progress)
     return ("done", encode(whole.to_wire()), whole.reached)
 
 

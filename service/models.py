@@ -215,6 +215,17 @@ class ExecuteOptionsIn(_Strict):
         default=None, ge=0, description="Configurations of each step's rank test (0 = off)."
     )
     seed: int | None = Field(default=None, ge=0, description="Seed of the rank test.")
+    mode: Literal["dls", "qp"] = Field(
+        default="dls",
+        description="The controller: 'dls', the paper's dead-zone damped least squares "
+        "(default), or 'qp', a lexicographic QP with hard joint-limit and collision "
+        "inequalities (docs/controller.md).",
+    )
+    collisions: bool = Field(
+        default=True,
+        description="Check the robot's and the scene's shapes and keep their distances "
+        "(false: the paper's kinematic set-up, where a tool may pass through an object).",
+    )
 
 
 def _finite_numbers(value: Any, where: str = "scene") -> Any:

@@ -46,7 +46,7 @@ def bounded_options(options: ExecuteOptionsIn | None, steps: int, settings: Sett
         " s",
         f"{steps} steps × {timeout} s; lower step_timeout or split the plan",
     )
-    chosen: dict[str, float | int] = {"step_timeout": timeout}
+    chosen: dict[str, float | int | str | bool] = {"step_timeout": timeout}
     if dt is not None:
         chosen["dt"] = dt
     if options is not None:
@@ -59,6 +59,8 @@ def bounded_options(options: ExecuteOptionsIn | None, steps: int, settings: Sett
             chosen["record_every"] = options.record_every
         if options.seed is not None:
             chosen["seed"] = options.seed
+        chosen["mode"] = options.mode
+        chosen["collisions"] = options.collisions
     return chosen
 
 

@@ -36,20 +36,22 @@ def test_run_json_has_steps_events_and_final_values(capsys):
 
 @pytest.mark.parametrize("controller", ["dls", "qp"])
 def test_run_with_collisions_enters_no_object_and_shows_distances(controller, capsys):
-    # 'next to' is edge to edge now, so the approach is reached with geometry too; 'under' (the
-    # blade between the oven's top and the pancake's centre plane) is not: the bundled scene
-    # does not allow the blade into the pancake (exit 1), and nothing enters anything
-    assert main(["run", "--json", "--timeout", "2", "--controller", controller]) == 1
+    # With geometry every step is reached in the bundled set-up ('next to' edge to edge,
+    # 'under' between the oven's top and the pancake's centre plane, the blade-pancake contact
+    # allowed by the scene, the handle offset), and nothing enters anything it may not
+    assert main(["run", "--json", "--controller", controller]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["controller"] == controller and report["penetrations"] == 0
-    assert [s["reached"] for s in report["steps"]] == [True, False, True, True]
+    assert [s["reached"] for s in report["steps"]] == [True, True, True, True]
     under = report["steps"][1]
     assert under["penetrations"] == [] and under["min_distance"] > 0
-    assert {tuple(d["pair"]) for d in under["min_distances"]} >= {("spatula.blade", "pancake")}
-    assert main(["run", "--timeout", "1", "--controller", controller]) == 1
+    pairs = {tuple(d["pair"]) for d in under["min_distances"]}
+    assert ("spatula.blade", "oven") in pairs  # checked: it may touch the support, not enter it
+    assert ("spatula.blade", "pancake") not in pairs  # the contact 'under' is about: allowed
+    assert main(["run", "--controller", controller]) == 0
     out = capsys.readouterr().out
     assert f"controller {controller}" in out and "closest: " in out
-    assert "3 of 4 steps reached, 0 penetrations" in out
+    assert "4 of 4 steps reached, 0 penetrations" in out
 
 
 def test_unsatisfiable_step_times_out_and_exits_1(tmp_path, capsys):
