@@ -68,7 +68,8 @@ def pancake_steps() -> list[ConstraintSet]:
         CYL, "pancake", {"height": (0.0, 0.01), "distance": (0.10, 0.12)}, action="move next to"
     )
     cu = chain(
-        CYL, "pancake", {"height": (-0.02, -0.005), "distance": (0.0, 0.02)}, action="move under"
+        # the blade between the oven's top and the pancake's centre plane (as the ontology says)
+        CYL, "pancake", {"height": (-0.0035, 0.0), "distance": (0.0, 0.02)}, action="move under"
     )
     cl = chain(CYL, "world", {"height": (0.2, INF)}, action="lift")
     co = chain(

@@ -31,9 +31,11 @@ def test_checked_pairs(model):
     assert ("lwr_link_2_0", "lwr_link_5_0") in pairs
     assert ("lwr_link_2_0", "lwr_link_3_0") not in pairs
     assert ("lwr_link_4_0", "lwr_link_6_0") not in pairs
-    # intended contact: the blade (the chain's tool frame) on the pancake and what it rests on
+    # intended contact: the blade (the chain's tool frame) on what the pancake rests on; the
+    # blade-pancake pair itself is one the bundled scene allows (sliding under it is the task)
     contact = {key for key, p in pairs.items() if p.safety_distance == pytest.approx(0.001)}
-    assert contact == {("spatula.blade_0", "pancake"), ("spatula.blade_0", "oven")}
+    assert contact == {("spatula.blade_0", "oven")}
+    assert ("spatula.blade_0", "pancake") not in pairs
 
 
 def test_allowed_collisions_are_left_out(robot, scene):

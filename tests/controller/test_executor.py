@@ -76,23 +76,18 @@ def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, s
 
 @pytest.mark.parametrize("mode", ["dls", "qp"])
 def test_with_collisions_no_pancake_step_enters_an_object(mode, make_pancake_steps, robot, scene):
-    """'under' asks for the blade 5-20 mm below the pancake's centre, i.e. inside the oven (its
-    top is 5 mm below that centre): with geometry the dampers stop the blade above the oven
-    and the step times out; the others are reached. No shape ever enters another."""
+    """'under' asks for the blade between the oven's top and the pancake's centre plane: with
+    geometry every step is reached — the blade may touch the oven (contact distance 1 mm) but
+    not enter it, the offset handle stays clear — and no checked shape ever enters another."""
     options = ExecutionOptions(mode=mode, step_timeout=4.0)
     report = execute(make_pancake_steps(), robot, scene, options)
     reached = {s.name: s.reached for s in report.steps}
-    assert reached == {"approach": True, "under": False, "lift": True, "flip": True}
+    assert reached == {"approach": True, "under": True, "lift": True, "flip": True}
     assert report.penetrations == ()
     under = report.step("under")
     blade_oven = next(d for d in under.min_distances if d.pair == ("spatula.blade", "oven"))
-    # the blade may touch the oven (contact distance 1 mm) and came close; the straight
-    # handle (12 mm radius, not allowed to touch) is what holds the spatula up: some pair
-    # ends at its safety distance, none below it
     assert blade_oven.safety_distance == pytest.approx(0.001)
-    assert 0.0 < blade_oven.distance < 0.03
-    closest = min(under.min_distances, key=lambda d: d.distance - d.safety_distance)
-    assert closest.distance - closest.safety_distance < 2e-3
+    assert 0.0 < blade_oven.distance < 0.01  # the blade ends just above the oven's top
     assert all(d.distance >= d.safety_distance - 1e-3 for d in under.min_distances)
     wire = report.to_wire()
     assert wire["controller"] == mode and wire["penetrations"] == 0
