@@ -28,6 +28,24 @@ def test_the_pancake_plan_runs_and_reports_every_step(client):
     assert report["reached"] == all(s["reached"] for s in report["steps"])
 
 
+@pytest.mark.parametrize("mode", ["dls", "qp"])
+def test_the_controller_mode_is_an_option_and_every_step_keeps_clear(client, mode):
+    text = (EXAMPLES / "pancake.plan").read_text(encoding="utf-8")
+    body = {"text": text, "options": {**FAST, "dt": 0.01, "mode": mode}}
+    report = client.post("/v1/execute", json=body).json()["report"]
+    assert report["controller"] == mode
+    assert all(s["controller"] == mode for s in report["steps"])
+    assert report["reached"] and report["penetrations"] == 0
+    assert all(s["min_distances"] for s in report["steps"])  # collisions are checked
+
+
+def test_an_unknown_controller_mode_is_refused_with_the_valid_ones(client):
+    body = {"triples": [["lift", "spatula"]], "options": {**FAST, "mode": "pid"}}
+    response = client.post("/v1/execute", json=body)
+    assert response.status_code == 422
+    assert "dls" in response.text and "qp" in response.text
+
+
 def test_triples_execute_and_ignored_ones_are_reported(client):
     body = {"triples": [["lift", "spatula"], ["dance", "spatula"]], "options": FAST}
     answer = client.post("/v1/execute", json=body).json()
