@@ -69,7 +69,10 @@ def pancake_steps() -> list[ConstraintSet]:
     )
     cu = chain(
         # the blade between the oven's top and the pancake's centre plane (as the ontology says)
-        CYL, "pancake", {"height": (-0.0035, 0.0), "distance": (0.0, 0.02)}, action="move under"
+        CYL,
+        "pancake",
+        {"height": (-0.0035, 0.0), "distance": (0.0, 0.02)},
+        action="move under",
     )
     cl = chain(CYL, "world", {"height": (0.2, INF)}, action="lift")
     co = chain(
