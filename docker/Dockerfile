@@ -3,6 +3,16 @@
 #   docker build -f docker/Dockerfile -t symbolink:0.1.0 .
 # or `docker compose -f docker/compose.yaml up --build` for several replicas behind nginx.
 
+# ---- studio: the web page (docs/studio.md), built with npm from the pinned lockfile ------------
+FROM node:20-bookworm-slim AS studio
+WORKDIR /src
+COPY studio/package.json studio/package-lock.json studio/
+RUN cd studio && npm ci --no-audit --no-fund
+COPY studio/ studio/
+COPY examples/ examples/
+COPY controller/scenes/ controller/scenes/
+RUN cd studio && npm run build
+
 # ---- build: wheels of the project and of every dependency --------------------------------------
 FROM python:3.11-slim-bookworm AS build
 
@@ -15,6 +25,7 @@ RUN apt-get update \
 
 WORKDIR /src
 COPY . .
+COPY --from=studio /src/service/studio_static/ service/studio_static/
 RUN pip wheel --no-cache-dir --wheel-dir /wheels .
 
 # ---- runtime: slim Python, a Java runtime for the HermiT reasoner, a non-root user ------------

@@ -69,10 +69,18 @@ def _all(stage, keyword):
     return [arguments for k, arguments in stage if k == keyword]
 
 
-def test_both_stages_are_slim_python_311():
-    for stage in stages(DOCKER / "Dockerfile"):
-        image = stage[0][1].split()[0]
+def test_the_python_stages_are_slim_python_311_and_the_page_is_built_with_node():
+    images = [stage[0][1].split()[0] for stage in stages(DOCKER / "Dockerfile")]
+    # the studio page (npm ci from the lockfile), then the wheels and the runtime
+    assert re.fullmatch(r"node:20-bookworm-slim", images[0]), images
+    for image in images[1:]:
         assert re.fullmatch(r"python:3\.11-slim(-\w+)?", image), image
+
+
+def test_the_wheel_is_built_with_the_studio_page():
+    build = stages(DOCKER / "Dockerfile")[1]
+    copies = _all(build, "COPY")
+    assert "--from=studio /src/service/studio_static/ service/studio_static/" in copies
 
 
 def test_the_service_does_not_run_as_root(final_stage):
@@ -92,7 +100,7 @@ def test_a_java_runtime_for_the_reasoner_is_installed(final_stage):
 
 
 def test_the_project_is_pip_installed_from_the_built_wheels():
-    build, final = stages(DOCKER / "Dockerfile")
+    _, build, final = stages(DOCKER / "Dockerfile")  # studio, build, runtime
     assert any(re.search(r"pip wheel .*--wheel-dir /wheels \.$", r) for r in _all(build, "RUN"))
     installs = [r for r in _all(final, "RUN") if "pip install" in r]
     assert installs and "--no-index" in installs[0] and "symbolink-" in installs[0]
