@@ -74,7 +74,10 @@ def all_blocks() -> list[Block]:
 
 #: Commands run shorter than documented, to keep the suite's time: the same code path on fewer
 #: trials or samples (the documented figures come from `make figures` / `make evaluate`).
-SHORTER = {"evaluate": ["--trials", "3", "--no-progress"], "instances": ["--n", "6"]}
+SHORTER = {
+    "evaluate": ["--trials", "3", "--seeds", "1", "--no-progress"],
+    "instances": ["--n", "6"],
+}
 ASSIGNMENT = re.compile(r"^(?:\w+=\S*\s+)+")
 
 
