@@ -7,8 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from symbolink.core import SymbolinkError
-
 from .files import (
     MAX_ONTOLOGY_BYTES,
     MAX_PLAN_BYTES,
@@ -124,7 +122,7 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
 def load_robot_and_scene(args: argparse.Namespace):
     """The robot and scene named by ``--robot`` and ``--scene`` (regular files, size-capped,
     the scene UTF-8 JSON), the bundled ones by default."""
-    from symbolink.controller import load_robot, load_scene, scene_from_dict
+    from symbolink.controller import load_robot, load_scene, scene_from_text
 
     if args.robot is not None:
         check_regular(args.robot, "robot", MAX_ROBOT_BYTES)
@@ -132,16 +130,7 @@ def load_robot_and_scene(args: argparse.Namespace):
     if args.scene is None:
         return robot, load_scene()
     text = read_text(args.scene, "scene", MAX_SCENE_BYTES)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise SymbolinkError(
-            f"scene {printable(str(args.scene))!r} is not JSON: {error.msg} at line "
-            f"{error.lineno}, column {error.colno}"
-        ) from None
-    except RecursionError:
-        raise SymbolinkError(f"scene {printable(str(args.scene))!r} nests too deeply") from None
-    return robot, scene_from_dict(data, source=str(args.scene))
+    return robot, scene_from_text(text, source=printable(str(args.scene)))
 
 
 def parse_plan_file(path: Path):

@@ -25,6 +25,7 @@ _EXPORTS = {
     "ContactSurface": "scene",
     "load_scene": "scene",
     "scene_from_dict": "scene",
+    "scene_from_text": "scene",
     "bundled_scene_path": "scene",
     "SpringContact": "contact",
     "StepMonitor": "monitoring",
@@ -82,6 +83,7 @@ __all__ = [
     "load_robot",
     "load_scene",
     "scene_from_dict",
+    "scene_from_text",
     "start_configuration",
 ]
 
@@ -119,6 +121,7 @@ if TYPE_CHECKING:  # pragma: no cover
         bundled_scene_path,
         load_scene,
         scene_from_dict,
+        scene_from_text,
     )
     from .step_controller import StepController
 

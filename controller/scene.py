@@ -520,14 +520,22 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
         text = file.read_text(encoding="utf-8")
     except OSError as error:
         raise SceneError(f"cannot read scene file {str(file)!r}: {error.strerror}") from None
+    return scene_from_text(text, source=str(file))
+
+
+def scene_from_text(text: str, source: str = "<text>") -> Scene:
+    """Build a :class:`Scene` from the JSON text of a scene file; ``source`` names it in errors
+    (which give the line and column of bad JSON)."""
     try:
         data = json.loads(text)
     except json.JSONDecodeError as error:
         raise SceneError(
-            f"scene file {str(file)!r} is not JSON: {error.msg} at line {error.lineno}, "
+            f"scene file {source!r} is not JSON: {error.msg} at line {error.lineno}, "
             f"column {error.colno}"
         ) from None
-    return scene_from_dict(data, source=str(file))
+    except RecursionError:
+        raise SceneError(f"scene file {source!r} nests too deeply") from None
+    return scene_from_dict(data, source=source)
 
 
 def scene_from_dict(data: object, source: str = "<dict>") -> Scene:
