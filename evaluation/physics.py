@@ -133,15 +133,7 @@ def replay(
         data.mocap_pos[0], data.mocap_quat[0] = command(min(data.time, times[-1]))
         mujoco.mj_step(model, data)
         if frame_every is not None and data.time >= next_frame:
-            frames.append(
-                {
-                    "time": np.array(data.time),
-                    "blade_pos": data.xpos[blade_body].copy(),
-                    "blade_mat": data.xmat[blade_body].reshape(3, 3).copy(),
-                    "pancake_pos": data.xpos[pancake_body].copy(),
-                    "pancake_mat": data.xmat[pancake_body].reshape(3, 3).copy(),
-                }
-            )
+            frames.append(snapshot_frame(data, blade_body, pancake_body))
             next_frame += frame_every
     rotation = data.xmat[pancake_body].reshape(3, 3)
     centre = data.xpos[pancake_body].copy()
@@ -160,3 +152,15 @@ def replay(
         on_oven,
         tuple(frames),
     )
+
+
+def snapshot_frame(data, blade_body: int, pancake_body: int) -> dict[str, np.ndarray]:
+    """One frame of a replay: simulated time [s], blade and pancake positions [m] and
+    rotation matrices in the world frame (what the frame-by-frame figure draws)."""
+    return {
+        "time": np.array(data.time),
+        "blade_pos": data.xpos[blade_body].copy(),
+        "blade_mat": data.xmat[blade_body].reshape(3, 3).copy(),
+        "pancake_pos": data.xpos[pancake_body].copy(),
+        "pancake_mat": data.xmat[pancake_body].reshape(3, 3).copy(),
+    }

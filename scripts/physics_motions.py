@@ -44,7 +44,12 @@ def run(
     frames=None,
 ):
     import mujoco
-    from symbolink.evaluation.physics import PhysicsParameters, _mjcf, _quaternion_wxyz
+    from symbolink.evaluation.physics import (
+        PhysicsParameters,
+        _mjcf,
+        _quaternion_wxyz,
+        snapshot_frame,
+    )
 
     params = PhysicsParameters()
     oven = scene.object_pose("oven").translation
@@ -89,15 +94,7 @@ def run(
                 seen[name] = data.xpos[body].round(3).tolist()
         if frames is not None and next_frame <= data.time <= slide + turn + 1.6:
             next_frame += 0.1
-            frames.append(
-                {
-                    "time": np.array(data.time),
-                    "blade_pos": data.xpos[blade].copy(),
-                    "blade_mat": data.xmat[blade].reshape(3, 3).copy(),
-                    "pancake_pos": data.xpos[body].copy(),
-                    "pancake_mat": data.xmat[body].reshape(3, 3).copy(),
-                }
-            )
+            frames.append(snapshot_frame(data, blade, body))
     centre = data.xpos[body]
     normal_z = float(data.xmat[body][8])
     on_oven = bool(
