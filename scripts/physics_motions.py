@@ -130,14 +130,27 @@ MOTIONS = (
 )
 
 
+def _arguments():
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "n", nargs="?", type=int, default=len(MOTIONS), help="run the first N motions"
+    )
+    parser.add_argument("--figure", metavar="F.png", help="frames of the flipping slide")
+    args = parser.parse_args()
+    if not 0 < args.n <= len(MOTIONS):
+        parser.error(f"N must be 1 to {len(MOTIONS)}, got {args.n}")
+    return args
+
+
 def main() -> None:
+    args = _arguments()
     from symbolink.controller import load_robot
     from symbolink.evaluation.scenes import choose_scene, load_choice
 
     _, scene = load_choice(choose_scene(None, None), load_robot(None))
-    import sys
-
-    if sys.argv[1:2] == ["--figure"]:
+    if args.figure:
         from pathlib import Path
 
         from symbolink.evaluation.physics import PhysicsResult
@@ -151,10 +164,10 @@ def main() -> None:
             "lift 0.2 m; turn pi in 0.5 s"
         )
         physics_frames_figure(
-            Path(sys.argv[2]), replace(result, frames=tuple(frames)), scene, title
+            Path(args.figure), replace(result, frames=tuple(frames)), scene, title
         )
         return
-    chosen = MOTIONS[: int(sys.argv[1])] if len(sys.argv) > 1 else MOTIONS
+    chosen = MOTIONS[: args.n]
     for motion in chosen:
         normal_z, on_oven, seen = run(scene, **motion)
         flipped = normal_z < 0 and on_oven
