@@ -143,7 +143,7 @@ class LinkageConstraint:
                 f"positions and forces must have shape (6, 2), got {positions.shape} and "
                 f"{forces.shape}"
             )
-        if weights.shape != (6,) or not np.isin(weights, (0.0, 1.0)).all():
+        if weights.shape != (6,) or not ((weights == 0.0) | (weights == 1.0)).all():
             raise ConstraintError(f"weights must be six 0/1 values, got {weights.tolist()}")
         if np.isnan(positions).any() or np.isnan(forces).any():
             raise ConstraintError("positions and forces must not contain NaN")

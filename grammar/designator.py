@@ -44,6 +44,7 @@ from symbolink.core.designator import (
 
 from ._lark_errors import TerminalNames
 from .errors import Located
+from .fast_lexer import TerminalLexer
 
 #: Words that open a designator: ``(an action ...)``, ``(the object ...)``.
 QUANTIFIERS = frozenset({"a", "an", "the"})
@@ -275,7 +276,7 @@ def parser() -> tuple[Lark, TerminalNames]:
     lark = Lark(
         grammar,
         parser="lalr",
-        lexer="contextual",
+        lexer=TerminalLexer,  # the grammar's terminals in one pass (fast_lexer.py)
         propagate_positions=False,
         transformer=_Build(),
         maybe_placeholders=False,

@@ -9,7 +9,7 @@ starts with, an unbound variable and the like raise :class:`Skip` with the reaso
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 from symbolink.core import UnknownNameError
@@ -155,9 +155,31 @@ def _type_words(designator: Designator) -> str:
 
 def _check_verb(kb: KnowledgeBase, type_words: str, kind: str) -> None:
     """Ignore, naming the word, a type that is neither a phrase nor the start of one."""
-    if type_words in kb.phrases or any(p.startswith(type_words + " ") for p in kb.phrases):
+    if type_words in kb.phrases or type_words in _phrase_starts(kb.phrases):
         return
     raise Skip(UnknownNameError(kind, type_words, kb.phrases).message)
+
+
+#: The last phrase tables seen and the word sequences that start their phrases (one snapshot
+#: serves many requests; a reload brings a new table).
+_STARTS: dict[int, tuple[Mapping[str, object], frozenset[str]]] = {}
+
+
+def _phrase_starts(phrases: Mapping[str, object]) -> frozenset[str]:
+    """Every proper start of a phrase, in whole words: ``'move'`` for ``'move under'``
+    (computed once per phrase table, not per request)."""
+    entry = _STARTS.get(id(phrases))
+    if entry is not None and entry[0] is phrases:
+        return entry[1]
+    starts = frozenset(
+        " ".join(words[:n])
+        for words in (p.split(" ") for p in phrases)
+        for n in range(1, len(words))
+    )
+    if len(_STARTS) >= 8:
+        _STARTS.clear()
+    _STARTS[id(phrases)] = (phrases, starts)
+    return starts
 
 
 def _located(

@@ -43,6 +43,9 @@ from .errors import TranslationError
 from .interpret import Context, interpret
 from .snapshot import KnowledgeBase, ObjectInfo, RuleTemplate
 
+#: Six unbounded ``[lo, hi]`` ranges, copied for each constraint.
+_UNBOUNDED = np.array([[-INF, INF]] * 6)
+
 
 def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
     """The ranges of one symbolic constraint on the reference (second) object's linkage.
@@ -61,8 +64,8 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     )
     reference = kb.object(constraint.object)
     linkage = reference.linkage
-    positions = np.tile([-INF, INF], (6, 1))
-    forces = np.tile([-INF, INF], (6, 1))
+    positions = _UNBOUNDED.copy()
+    forces = _UNBOUNDED.copy()
     weights = np.zeros(6)
     compiled: list[AxisRule] = []
     for rule in action.rules:

@@ -124,6 +124,7 @@ def create_app(
                 yield
             finally:
                 tasks.cancel_scope.cancel()
+                services.work.close()
                 await services.executions.close()
 
     app = FastAPI(

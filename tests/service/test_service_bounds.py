@@ -190,6 +190,40 @@ def test_a_full_work_queue_answers_429_with_retry_after(kb, cache_dir, monkeypat
     assert refused.headers["retry-after"] == "1"
 
 
+def test_work_whose_request_was_cancelled_keeps_its_place_in_the_bound_until_done():
+    from symbolink.service.errors import ServiceBusy
+    from symbolink.service.work_pool import WorkPool
+
+    pool = WorkPool(threads=1, max_queued=0)
+    entered, release = threading.Event(), threading.Event()
+
+    def held() -> str:
+        entered.set()
+        release.wait(timeout=30)
+        return "done"
+
+    async def run() -> tuple[int, bool, int, int]:
+        waiting = asyncio.create_task(pool.run(held))
+        await until(entered.is_set)
+        waiting.cancel()  # the client hung up: the request stops waiting ...
+        with pytest.raises(asyncio.CancelledError):
+            await waiting
+        in_flight = pool.in_flight
+        try:
+            pool.admit()  # ... but its work still holds the only worker
+            refused = False
+        except ServiceBusy:
+            refused = True
+        release.set()
+        await until(lambda: pool.in_flight == 0)
+        return in_flight, refused, pool.completed, len(await asyncio.gather(pool.run(str)))
+
+    try:
+        assert asyncio.run(run()) == (1, True, 1, 1)
+    finally:
+        pool.close()
+
+
 # -- executions: wall time, queue, cancellation --------------------------------------------------
 def test_an_execution_over_its_wall_time_is_stopped_and_says_how_far_it_got(make_client):
     client = make_client(execution_wall_timeout=1.0)

@@ -230,3 +230,20 @@ def test_a_large_body_is_translated_as_its_short_form(make_client):
         for c in short.json()["steps"][0]["chains"]
     ]
     assert client.app.state.services.work.completed == 2  # both went through the pool
+
+
+def test_an_uncached_translation_lexes_its_text_once_and_hops_to_the_pool_once(make_client):
+    from symbolink.grammar.designator import parser
+
+    client = make_client(translate_cache_size=0)
+    lexer, pool = parser()[0].parser.lexer, client.app.state.services.work
+    for attempt in range(3):
+        texts, hops = lexer.texts, pool.completed
+        response = client.post("/v1/translate", json={"text": PANCAKE_DESIGNATOR})
+        assert response.status_code == 200, response.text
+        assert (lexer.texts - texts, pool.completed - hops) == (1, 1), attempt
+    texts = lexer.texts
+    bad = client.post("/v1/translate", json={"text": "(perform (an action (type push)"})
+    assert bad.status_code == 422
+    assert lexer.texts - texts == 1  # the syntax error's position comes from the same pass
+    assert pool.in_flight == 0
