@@ -40,7 +40,8 @@ class TerminalLexer(Lexer):
         self._multiline = basic.newline_types
         self._terminals = frozenset(t.name for t in basic.terminals)
         self._terminals_by_name = conf.terminals_by_name
-        #: Number of texts lexed (a count for tests: each text is read once).
+        #: Number of texts lexed, for tests that count passes (each text is read once); not
+        #: atomic across threads, so exact only for requests one at a time.
         self.texts = 0
 
     def lex(self, lexer_state: LexerState, parser_state: Any) -> Iterator[Token]:

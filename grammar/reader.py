@@ -1,8 +1,9 @@
 """Read designator or plan text: ``parse_text`` and ``parse_file``.
 
-Order of work: size limit, parenthesis-depth pre-scan, one LALR pass that builds the nodes,
-then the plan reader. Every problem leaves as a :class:`GrammarError` with the source, line,
-column, the line's text and what was expected; lark's exceptions are converted here only.
+Order of work: size limit, parenthesis-depth pre-scan, one LALR pass that builds the nodes
+(its lexer, :mod:`.fast_lexer`, reads the text once), then the plan reader. Every problem
+leaves as a :class:`GrammarError` with the source, line, column, the line's text and what was
+expected; lark's exceptions are converted here only.
 """
 
 from __future__ import annotations
