@@ -43,9 +43,6 @@ from .errors import TranslationError
 from .interpret import Context, interpret
 from .snapshot import KnowledgeBase, ObjectInfo, RuleTemplate
 
-#: Six unbounded ``[lo, hi]`` ranges, copied for each constraint.
-_UNBOUNDED = np.array([[-INF, INF]] * 6)
-
 
 def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
     """The ranges of one symbolic constraint on the reference (second) object's linkage.
@@ -64,9 +61,11 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     )
     reference = kb.object(constraint.object)
     linkage = reference.linkage
-    positions = _UNBOUNDED.copy()
-    forces = _UNBOUNDED.copy()
-    weights = np.zeros(6)
+    # plain lists while rules are applied (numpy's per-element access costs more than the
+    # arithmetic), arrays at the end
+    positions = [[-INF, INF] for _ in range(6)]
+    forces = [[-INF, INF] for _ in range(6)]
+    weights = [0.0] * 6
     compiled: list[AxisRule] = []
     for rule in action.rules:
         if not rule.applies_to(reference):
@@ -94,23 +93,23 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
             bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
             target = positions
-        current = Range(float(target[i, 0]), float(target[i, 1]))
+        current = Range(target[i][0], target[i][1])
         merged = current.intersect(bounds)
         if merged.is_empty:
             raise TranslationError(
                 f"the rules of {action.name!r} contradict each other on axis {axis!r}: "
                 f"{current} and {bounds} do not meet for {tool.name!r} and {reference.name!r}"
             )
-        target[i] = (merged.lo, merged.hi)
+        target[i] = [merged.lo, merged.hi]
         weights[i] = 1.0
         compiled.append(AxisRule(axis, rule.relation, offset, rule.tolerance, rule.kind))
     return LinkageConstraint(
         linkage,
         tool.name,
         reference.name,
-        positions,
-        forces,
-        weights,
+        np.array(positions),
+        np.array(forces),
+        np.array(weights),
         (ConstraintSource(constraint, tuple(compiled)),),
         constraint.priority,
     )
