@@ -5,11 +5,15 @@ The event loop only does I/O: every piece of CPU work of a request runs here, at
 once with 429 (:class:`ServiceBusy`) instead of queueing without bound. ``/healthz``, ``/readyz``
 and ``/metrics`` never enter the pool, so they answer whatever it is doing.
 
-The hop is the standard library's: a :class:`~concurrent.futures.ThreadPoolExecutor` and
-``loop.run_in_executor``, a few µs of the loop's time per request (``anyio.to_thread``, used
-before, cost about 150 µs of CPU per request in its cancel scopes and limiter). A request that
-is cancelled (its client hung up) stops waiting at once, but its work keeps its place in the
-bound until the thread has finished it, so hanging up cannot pile work up behind the bound.
+The hop is the standard library's: a :class:`~concurrent.futures.ThreadPoolExecutor` and an
+``asyncio.Semaphore`` of ``threads`` slots, a few µs of the loop's time per request
+(``anyio.to_thread``, used before, cost about 150 µs of CPU per request in its cancel scopes and
+limiter). Work is handed to a thread only when a slot is free, by the event loop: a thread that
+finishes does not take the next request's work itself, so busy threads never keep the loop from
+the GIL between two jobs (with the executor's own queue they did: ``/healthz`` under load went
+from ~15 to ~45 ms median). A request that is cancelled (its client hung up) stops waiting at
+once, but its work keeps its slot and its place in the bound until the thread has finished it,
+so hanging up cannot pile work up behind the bound.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ class WorkPool:
         self._limiter: anyio.CapacityLimiter | None = None
         self._executor: ThreadPoolExecutor | None = None
         self._lock = threading.Lock()
+        self._slots: asyncio.Semaphore | None = None
+        self._slots_loop: asyncio.AbstractEventLoop | None = None
 
     @property
     def limiter(self) -> anyio.CapacityLimiter:
@@ -67,18 +73,32 @@ class WorkPool:
                 queued=self.max_queued,
             )
 
-    def _finished(self, _: Future) -> None:
-        self.in_flight -= 1
-        self.completed += 1
+    def _slots_of(self, loop: asyncio.AbstractEventLoop) -> asyncio.Semaphore:
+        """The ``threads`` slots, for the running loop (an app served again by a new loop, as
+        tests do, gets new ones)."""
+        if self._slots is None or self._slots_loop is not loop:
+            self._slots, self._slots_loop = asyncio.Semaphore(self.threads), loop
+        return self._slots
 
     async def run(self, work: Callable[[], T]) -> T:
         """``work()`` in a worker thread, once a worker is free."""
         self.admit()
-        loop = asyncio.get_running_loop()
-        future = self.executor.submit(work)
         self.in_flight += 1
-        # counted down on the loop's thread when the work is done, even if nobody waits for it
-        future.add_done_callback(lambda done: _call_soon(loop, self._finished, done))
+        loop = asyncio.get_running_loop()
+        slots = self._slots_of(loop)
+        try:
+            await slots.acquire()
+        except BaseException:  # cancelled while waiting: nothing ran
+            self.in_flight -= 1
+            raise
+        future = self.executor.submit(work)
+
+        def finished(_: Future) -> None:  # on the loop's thread, even if nobody waits any more
+            slots.release()
+            self.in_flight -= 1
+            self.completed += 1
+
+        future.add_done_callback(lambda done: _call_soon(loop, finished, done))
         return await asyncio.wrap_future(future)
 
     def close(self) -> None:
