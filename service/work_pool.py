@@ -40,6 +40,7 @@ class WorkPool:
         self.max_queued = max_queued
         self.what = what
         self.in_flight = 0  # running + waiting (also work whose request was cancelled)
+        self.running = 0  # handed to a thread, not finished (at most ``threads``)
         self.completed = 0
         self._limiter: anyio.CapacityLimiter | None = None
         self._executor: ThreadPoolExecutor | None = None
@@ -92,9 +93,11 @@ class WorkPool:
             self.in_flight -= 1
             raise
         future = self.executor.submit(work)
+        self.running += 1
 
         def finished(_: Future) -> None:  # on the loop's thread, even if nobody waits any more
             slots.release()
+            self.running -= 1
             self.in_flight -= 1
             self.completed += 1
 

@@ -190,6 +190,32 @@ def test_a_full_work_queue_answers_429_with_retry_after(kb, cache_dir, monkeypat
     assert refused.headers["retry-after"] == "1"
 
 
+def test_work_waits_on_the_loop_and_reaches_a_thread_only_when_one_is_free():
+    from symbolink.service.work_pool import WorkPool
+
+    pool = WorkPool(threads=2, max_queued=8)
+    release = threading.Event()
+
+    def held() -> int:
+        release.wait(timeout=30)
+        return 1
+
+    async def run() -> tuple[tuple[int, int], list[int]]:
+        tasks = [asyncio.create_task(pool.run(held)) for _ in range(5)]
+        await until(lambda: pool.running == 2)
+        for _ in range(20):  # the other three stay on the loop, not in the executor's queue
+            await asyncio.sleep(0)
+        seen = (pool.running, pool.in_flight)
+        release.set()
+        return seen, await asyncio.gather(*tasks)
+
+    try:
+        assert asyncio.run(run()) == ((2, 5), [1] * 5)
+        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 5)
+    finally:
+        pool.close()
+
+
 def test_work_whose_request_was_cancelled_keeps_its_place_in_the_bound_until_done():
     from symbolink.service.errors import ServiceBusy
     from symbolink.service.work_pool import WorkPool
