@@ -74,6 +74,7 @@ def _execute(
     from symbolink.controller import ExecutionOptions, execute
 
     from .pipeline import encode
+    from .report_answers import ExecutionReportOut
 
     robot = runtime.robot(robot_name)
     world = runtime.scene(scene)
@@ -82,7 +83,7 @@ def _execute(
         conn.send(("progress", index + 1, report.name, report.reached, report.time))
 
     whole = execute(steps, robot, world, ExecutionOptions(**options), on_step=progress)
-    return ("done", encode(whole.to_wire()), whole.reached)
+    return ("done", encode(ExecutionReportOut.wire_of(whole)), whole.reached)
 
 
 def _rank(

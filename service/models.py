@@ -3,8 +3,8 @@
 Request models are strict: unknown fields are refused, JSON types are not coerced (``"1"`` is
 not a number, ``true`` is not ``1``, ``1`` is not ``true``; a JSON integer is a valid number),
 numbers must be finite (JSON has no NaN or Infinity; an unbounded range end is ``null``).
-Response models describe the wire format (docs/wire-format.md) for the OpenAPI document;
-answers are produced by the core types' ``to_wire()``.
+The answers of ``/v1/translate``, ``/v1/check`` and ``/v1/execute`` are the models of
+``answers.py`` and ``report_answers.py``, which serialise them.
 """
 
 from __future__ import annotations
@@ -381,86 +381,10 @@ class CheckRequest(_Strict):
         return self.rank_test or self.robot is not None or self.scene is not None
 
 
-# -- answers (for the OpenAPI document) ---------------------------------------------------------
+# -- answers ----------------------------------------------------------------------------------
+# The answers of translate, check and execute are in answers.py and report_answers.py.
 class _Answer(BaseModel):
     model_config = ConfigDict(extra="allow")
-
-
-class ConflictOut(_Answer):
-    axis: str
-    kind: Literal["position", "force"]
-    ranges: list[RangeWire]
-    constraints: list[list[str]]
-    message: str
-
-
-class ChainOut(_Answer):
-    linkage: LinkageName
-    tool: str
-    object: str
-    axes: list[str]
-    positions: list[RangeWire]
-    forces: list[RangeWire]
-    weights: list[int]
-    sources: list[dict[str, Any]]
-    priority: int = 0
-
-
-class StepOut(_Answer):
-    name: str
-    chains: list[ChainOut]
-    compatible: bool
-    conflicts: list[ConflictOut] = Field(description="The first conflicts (at most 100).")
-    conflict_count: int = Field(description="All conflicts of the step, listed or not.")
-
-
-class IgnoredOut(_Answer):
-    text: str
-    reason: str
-    step: str | None = None
-    line: int | None = None
-    column: int | None = None
-
-
-class TranslationOut(_Answer):
-    """Constraint sets per step and chain, and the ignored instructions with their reasons
-    (the wire format: docs/wire-format.md)."""
-
-    model_config = ConfigDict(json_schema_extra={"examples": [examples.TRANSLATION]})
-
-    steps: list[StepOut]
-    ignored: list[IgnoredOut]
-
-
-class RankOut(_Answer):
-    chains: list[str] = Field(description="Labels of the two chains (their constraints).")
-    conflict: bool
-    conflict_fraction: float
-    orthogonal: bool
-    samples: int
-
-
-class CheckStepOut(StepOut):
-    rank_tests: list[RankOut] | None = None
-    rank_test_skipped: str | None = None
-
-
-class CheckOut(_Answer):
-    model_config = ConfigDict(json_schema_extra={"examples": [examples.CHECK_ANSWER]})
-
-    steps: list[CheckStepOut]
-    compatible: bool
-    robot: str | None = None
-    scene: str | None = None
-
-
-class ExecuteOut(_Answer):
-    """The controller's execution report, with the translation's ignored instructions."""
-
-    model_config = ConfigDict(json_schema_extra={"examples": [examples.EXECUTE_ANSWER]})
-
-    ignored: list[IgnoredOut]
-    report: dict[str, Any]
 
 
 class ProblemOut(_Answer):

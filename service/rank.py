@@ -16,7 +16,7 @@ def rank_work(chains_per_step: list[int], samples: int) -> int:
 
 def rank_tests(
     step: ConstraintSet, index: int, robot: Any, scene: Any, samples: int, seed: int
-) -> list[dict[str, Any]] | None:
+) -> list[Any] | None:
     """Eq. 7 for the step's chains on different reference objects, as an execution runs it.
 
     Uses the controller's own test (:meth:`StepController.rank_test`) with the seeding of
@@ -30,4 +30,4 @@ def rank_tests(
     options = ExecutionOptions(rank_samples=samples, seed=seed)
     controller = StepController(step, robot, scene, options)
     findings = controller.rank_test(np.random.default_rng((seed, index)))
-    return [finding.to_wire() for finding in findings]
+    return list(findings)

@@ -7,9 +7,10 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from symbolink.core import ConstraintSet
 
+from ..answers import CheckOut, check_wire
 from ..disconnect import cancelled_on_disconnect
 from ..errors import over_limit
-from ..models import CheckOut, CheckRequest, problem_responses
+from ..models import CheckRequest, problem_responses
 from ..pipeline import encode_answer
 from ..rank import rank_work
 from ..services import ServicesDep
@@ -46,25 +47,19 @@ async def check(body: CheckRequest, request: Request, services: ServicesDep) -> 
             "max_rank_work",
         )
 
-    def build() -> tuple[list[ConstraintSet], list[dict[str, Any]]]:
-        sets = [
+    def build() -> list[ConstraintSet]:
+        return [
             ConstraintSet.build(step.name, [chain.to_core() for chain in step.chains])
             for step in body.steps
         ]
-        return sets, [s.to_wire() for s in sets]
 
-    sets, steps = await services.work.run(build)
-    answer: dict[str, Any] = {"steps": steps, "compatible": all(s.compatible for s in sets)}
+    sets = await services.work.run(build)
+    tests: list[Any] | None = None
+    robot = scene = None
     if body.wants_rank_test:
         job = ("rank", body.robot, body.scene, tuple(sets), body.samples, body.seed)
-        results, (robot, scene) = await cancelled_on_disconnect(
-            request, services.executions.run(job)
-        )
-        answer["robot"] = robot
-        answer["scene"] = scene
-        for step, tests in zip(steps, results, strict=True):
-            step["rank_tests"] = tests
-            if tests is None:
-                step["rank_test_skipped"] = "the step is incompatible (Eq. 6 conflicts)"
-    encoded = await services.work.run(lambda: encode_answer(answer, settings))
+        tests, (robot, scene) = await cancelled_on_disconnect(request, services.executions.run(job))
+    encoded = await services.work.run(
+        lambda: encode_answer(check_wire(sets, tests, robot, scene), settings)
+    )
     return Response(encoded, media_type="application/json")

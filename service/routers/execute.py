@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
 
+from ..answers import IgnoredOut
 from ..disconnect import ClientGone, cancelled_on_disconnect
 from ..errors import ExecutionTimedOut, LimitExceeded, over_limit
-from ..models import ExecuteOptionsIn, ExecuteOut, ExecuteRequest, problem_responses
+from ..models import ExecuteOptionsIn, ExecuteRequest, problem_responses
 from ..pipeline import encode, translate
+from ..report_answers import ExecuteOut
 from ..services import ServicesDep
 from ..settings import Settings
 
@@ -95,7 +97,8 @@ async def execute(body: ExecuteRequest, request: Request, services: ServicesDep)
         services.metrics.executions.labels(result=kind).inc()
         raise
     services.metrics.executions.labels(result="reached" if reached else "unreached").inc()
-    ignored = encode([i.to_wire() for i in translation.ignored])
+    # The report is serialised by ExecuteOut's `report` model in the worker (report_answers.py).
+    ignored = encode([IgnoredOut.wire_of(i) for i in translation.ignored])
     answer = b'{"ignored":' + ignored + b',"report":' + report + b"}"
     over_limit("answer size", len(answer), settings.max_answer_bytes, "max_answer_bytes", " bytes")
     return Response(answer, media_type="application/json")

@@ -5,7 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 from symbolink.core import SymbolinkError
 
-from ..models import TranslateRequest, TranslationOut, problem_responses
+from ..answers import TranslationOut
+from ..models import TranslateRequest, problem_responses
 from ..pipeline import encode_answer, translate
 from ..services import ServicesDep
 
@@ -38,7 +39,9 @@ async def translate_plan(body: TranslateRequest, request: Request, services: Ser
 
     def work() -> tuple[bytes, int]:
         translation = translate(body, kb, settings)
-        return encode_answer(translation.to_wire(), settings), len(translation.ignored)
+        return encode_answer(TranslationOut.wire_of(translation), settings), len(
+            translation.ignored
+        )
 
     try:
         answer, ignored = await services.work.run(work)

@@ -1,0 +1,257 @@
+"""The answers of ``/v1/translate`` and ``/v1/check``: pydantic models that ARE the serialisers.
+
+The wire format (docs/wire-format.md) is defined here once. Each model is validated from the
+attributes of its core type (``from_attributes``; where the JSON's shape differs from the
+type's, a ``before`` validator on the model is the one mapping of that type), dumped with
+``model_dump()`` and written by :func:`symbolink.service.pipeline.encode`, whose JSON spelling
+of numbers is Python's (``1e-05``; pydantic's own JSON writer spells it ``0.00001``). The routes
+declare these models as ``response_model``, so the OpenAPI schema is the schema of the bytes.
+
+Keys that the format leaves out when they say nothing (``priority`` 0, a position rule's
+``kind``, a source without a name or line, ...) are excluded by ``exclude_if``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+from pydantic import AliasPath, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from symbolink.core.ranges import wire_number
+
+from . import examples
+from .models import LinkageName
+
+
+class Out(BaseModel):
+    """An answer model: validated from a core object's attributes (or a dict), then dumped."""
+
+    model_config = ConfigDict(
+        from_attributes=True, frozen=True, extra="forbid", validate_by_name=True
+    )
+
+    @classmethod
+    def wire_of(cls, obj: Any) -> Any:
+        """``obj`` (a core object, or a dict of this shape) as JSON-able data in this format."""
+        return cls.model_validate(obj).model_dump()
+
+
+def _none(value: Any) -> bool:
+    return value is None
+
+
+def _falsy(value: Any) -> bool:
+    return not value
+
+
+def _bound(value: float) -> float | None:
+    return None if math.isinf(value) else wire_number(value)
+
+
+def range_wire(value: Any) -> Any:
+    """A :class:`~symbolink.core.Range` as ``[lo, hi]``: an unbounded end ``None``, bounds
+    rounded by :func:`~symbolink.core.ranges.wire_number`; a list is taken as it is."""
+    if isinstance(value, list | tuple):
+        return value
+    return [_bound(value.lo), _bound(value.hi)]
+
+
+def _six_ranges(value: Any) -> Any:
+    """A (6, 2) array of ``[lo, hi]`` (±inf unbounded) as six wire ranges."""
+    if isinstance(value, list):
+        return value
+    return [[_bound(lo), _bound(hi)] for lo, hi in value.tolist()]
+
+
+def _weights(value: Any) -> Any:
+    return value if isinstance(value, list) else [int(w) for w in value.tolist()]
+
+
+Bound = float | None
+RangeOut = Annotated[
+    list[Bound],
+    BeforeValidator(range_wire),
+    Field(min_length=2, max_length=2, description="[lo, hi]; null = unbounded"),
+]
+SixRanges = Annotated[
+    list[RangeOut], BeforeValidator(_six_ranges), Field(min_length=6, max_length=6)
+]
+Kind = Literal["position", "force"]
+ModeName = Literal["move", "keep"]
+
+
+# -- constraint sets ----------------------------------------------------------------------------
+class AxisRuleOut(Out):
+    """A compiled rule ``(axis, relation, offset, tolerance)``, offset evaluated (the unit of
+    the axis: [m], [rad]; [N] or [N m] for force rules)."""
+
+    axis: str
+    relation: Literal["<", ">", "="]
+    offset: Annotated[float, BeforeValidator(wire_number)]
+    tolerance: Annotated[float, BeforeValidator(wire_number)]
+    kind: Kind = Field(default="position", exclude_if=lambda kind: kind == "position")
+
+
+class SourceOut(Out):
+    """A symbolic constraint behind a chain: action, frames, move/keep, plan name and line."""
+
+    action: str = Field(validation_alias=AliasPath("constraint", "action"))
+    tool: str = Field(validation_alias=AliasPath("constraint", "tool"))
+    object: str = Field(validation_alias=AliasPath("constraint", "object"))
+    mode: ModeName = Field(validation_alias=AliasPath("constraint", "mode"))
+    rules: list[AxisRuleOut]
+    name: str | None = Field(
+        default=None, validation_alias=AliasPath("constraint", "name"), exclude_if=_none
+    )
+    line: int | None = Field(
+        default=None, validation_alias=AliasPath("constraint", "span", "line"), exclude_if=_falsy
+    )
+
+
+class ChainOut(Out):
+    """Eq. 1 on one tool/object chain: per axis of the linkage a position range [m] or [rad],
+    a force range [N] or [N m] (null = unbounded) and a weight (0 = free)."""
+
+    linkage: LinkageName
+    tool: str
+    object: str
+    axes: list[str]
+    positions: SixRanges
+    forces: SixRanges
+    weights: Annotated[
+        list[Literal[0, 1]], BeforeValidator(_weights), Field(min_length=6, max_length=6)
+    ]
+    sources: list[SourceOut]
+    priority: int = Field(default=0, exclude_if=lambda priority: priority == 0)
+
+
+class ConflictOut(Out):
+    """Eq. 6 failed on ``axis``: both constraints weight it and their ranges do not meet."""
+
+    axis: str
+    kind: Kind
+    ranges: list[RangeOut] = Field(min_length=2, max_length=2)
+    constraints: list[list[str]] = Field(description="The labels behind each of the two ranges.")
+    message: str
+
+    @model_validator(mode="before")
+    @classmethod
+    def _of_conflict(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            return value
+        return {
+            "axis": value.axis,
+            "kind": value.what,
+            "ranges": [value.first, value.second],
+            "constraints": [
+                [s.label for s in value.first_sources],
+                [s.label for s in value.second_sources],
+            ],
+            "message": str(value),
+        }
+
+
+class StepOut(Out):
+    """A step: its merged chains, whether they are compatible, the conflicts."""
+
+    name: str
+    chains: list[ChainOut]
+    compatible: bool
+    conflicts: list[ConflictOut] = Field(description="The first conflicts (at most 100).")
+    conflict_count: int = Field(description="All conflicts of the step, listed or not.")
+
+
+class IgnoredOut(Out):
+    """An instruction left out, with the reason, its step and where it is in the text."""
+
+    text: str
+    reason: str
+    step: str | None = Field(default=None, exclude_if=_none)
+    line: int | None = Field(
+        default=None, validation_alias=AliasPath("span", "line"), exclude_if=_falsy
+    )
+    column: int | None = Field(
+        default=None, validation_alias=AliasPath("span", "column"), exclude_if=_falsy
+    )
+
+
+class TranslationOut(Out):
+    """Constraint sets per step and chain, and the ignored instructions with their reasons
+    (the wire format: docs/wire-format.md)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.TRANSLATION]})
+
+    steps: list[StepOut]
+    ignored: list[IgnoredOut]
+
+
+# -- /v1/check ----------------------------------------------------------------------------------
+class RankOut(Out):
+    """Eq. 7 between two chains on different reference objects over ``samples`` robot
+    configurations: ``conflict`` (put them in a hierarchy), ``orthogonal`` (never interfere)."""
+
+    chains: list[str] = Field(description="Labels of the two chains (their constraints).")
+    conflict: bool
+    conflict_fraction: float
+    orthogonal: bool
+    samples: int
+
+    @model_validator(mode="before")
+    @classmethod
+    def _of_finding(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            return value
+        return {
+            "chains": [value.first, value.second],
+            "conflict": value.conflict,
+            "conflict_fraction": value.conflict_fraction,
+            "orthogonal": value.orthogonal,
+            "samples": value.samples,
+        }
+
+
+class CheckStepOut(StepOut):
+    """A checked step; ``rank_tests`` only when the rank test was asked for (null: skipped,
+    see ``rank_test_skipped``)."""
+
+    rank_tests: list[RankOut] | None = None
+    rank_test_skipped: str | None = Field(default=None, exclude_if=_none)
+
+
+class CheckOut(Out):
+    """The checked steps; ``robot`` and ``scene`` name the rank test's set-up when it ran."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [examples.CHECK_ANSWER]})
+
+    steps: list[CheckStepOut]
+    compatible: bool
+    robot: str | None = Field(default=None, exclude_if=_none)
+    scene: str | None = Field(default=None, exclude_if=_none)
+
+
+#: Why an incompatible step has no rank test.
+RANK_TEST_SKIPPED = "the step is incompatible (Eq. 6 conflicts)"
+
+
+def check_wire(
+    steps: list[Any], rank_tests: list[Any] | None, robot: str | None, scene: str | None
+) -> dict[str, Any]:
+    """The ``/v1/check`` answer of the constraint sets ``steps``; ``rank_tests`` (one list of
+    :class:`RankFinding` per step, None for a step not tested) when the rank test ran."""
+    checked = []
+    for i, step in enumerate(steps):
+        out = CheckStepOut.model_validate(step)
+        if rank_tests is not None:
+            tests = rank_tests[i]
+            update: dict[str, Any] = {
+                "rank_tests": None if tests is None else [RankOut.model_validate(t) for t in tests]
+            }
+            if tests is None:
+                update["rank_test_skipped"] = RANK_TEST_SKIPPED
+            out = out.model_copy(update=update)
+        checked.append(out)
+    answer = CheckOut(
+        steps=checked, compatible=all(s.compatible for s in steps), robot=robot, scene=scene
+    )
+    exclude = None if rank_tests is not None else {"steps": {"__all__": {"rank_tests"}}}
+    return answer.model_dump(exclude=exclude)
