@@ -94,8 +94,11 @@ def run(args: argparse.Namespace) -> int:
 
         trajectory_figure(args.plot, translation, report)
     if args.json:
-        wire = report.to_wire()
-        wire["ignored"] = [i.to_wire() for i in translation.ignored]
+        from symbolink.service.answers import IgnoredOut  # the service's wire format
+        from symbolink.service.report_answers import ExecutionReportOut
+
+        wire = ExecutionReportOut.wire_of(report)
+        wire["ignored"] = [IgnoredOut.wire_of(i) for i in translation.ignored]
         print_json(wire)
     else:
         sys.stdout.write(printable(format_report(report, translation, options)))

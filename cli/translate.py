@@ -39,7 +39,9 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     translation = translate_file(args.file, args)
     if args.json:
-        print_json(translation.to_wire())
+        from symbolink.service.answers import TranslationOut  # the service's wire format
+
+        print_json(TranslationOut.wire_of(translation))
     else:
         sys.stdout.write(printable(format_translation(translation)))
     failed = strictly_failed(args, translation)

@@ -40,15 +40,6 @@ class MonitorEvent:
     time: float
     message: str
 
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "kind": self.kind,
-            "constraint": self.constraint,
-            "mode": None if self.mode is None else self.mode.value,
-            "time": self.time,
-            "message": self.message,
-        }
-
 
 @dataclass(frozen=True, slots=True)
 class ConstraintRecord:
@@ -62,18 +53,6 @@ class ConstraintRecord:
     held_at_end: bool
     held_throughout: bool
     first_violation: float | None
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "constraint": self.label,
-            "mode": None if self.mode is None else self.mode.value,
-            "tool": self.tool,
-            "object": self.object,
-            "held_at_start": self.held_at_start,
-            "held_at_end": self.held_at_end,
-            "held_throughout": self.held_throughout,
-            "first_violation": self.first_violation,
-        }
 
 
 def constraint_label(constraint: LinkageConstraint) -> str:

@@ -1,13 +1,12 @@
 """What an execution reports: per step, reached or why not, final values, hints, rank tests.
 
-All are frozen dataclasses with ``to_wire()`` returning JSON-able dicts (unbounded range ends
-and non-finite numbers become ``null``). Times in [s], linear values in [m], angles in [rad],
+All are frozen dataclasses; the service's models (``service/report_answers.py``) serialise them
+(the wire format). Times in [s], linear values in [m], angles in [rad],
 forces in [N] / [N m], joint values in [rad] (or [m] for prismatic joints).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -25,14 +24,6 @@ class FailureReason(StrEnum):
     INCOMPATIBLE = "incompatible"
 
 
-def _number(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
-
-
-def _vector(values: np.ndarray) -> list[float | None]:
-    return [_number(float(v)) for v in values]
-
-
 @dataclass(frozen=True, slots=True)
 class AxisReport:
     """One important axis of a chain at the end of its step.
@@ -46,18 +37,6 @@ class AxisReport:
     satisfied: bool
     force: float | None = None
     force_range: Range | None = None
-
-    def to_wire(self) -> dict[str, object]:
-        wire: dict[str, object] = {
-            "axis": self.axis,
-            "value": _number(self.value),
-            "range": self.range.to_wire(),
-            "satisfied": self.satisfied,
-        }
-        if self.force_range is not None:
-            wire["force"] = None if self.force is None else _number(self.force)
-            wire["force_range"] = self.force_range.to_wire()
-        return wire
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,17 +54,6 @@ class ChainReport:
     def satisfied(self) -> bool:
         return all(a.satisfied for a in self.axes)
 
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "label": self.label,
-            "tool": self.tool,
-            "object": self.object,
-            "linkage": self.linkage,
-            "priority": self.priority,
-            "satisfied": self.satisfied,
-            "axes": [a.to_wire() for a in self.axes],
-        }
-
 
 @dataclass(frozen=True, slots=True)
 class RankFinding:
@@ -102,15 +70,6 @@ class RankFinding:
     orthogonal: bool
     samples: int
 
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "chains": [self.first, self.second],
-            "conflict": self.conflict,
-            "conflict_fraction": self.conflict_fraction,
-            "orthogonal": self.orthogonal,
-            "samples": self.samples,
-        }
-
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
@@ -120,16 +79,6 @@ class Trajectory:
     q: np.ndarray
     values: tuple[np.ndarray, ...]
     chains: tuple[str, ...]
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "times": _vector(self.times),
-            "q": [_vector(row) for row in self.q],
-            "chains": [
-                {"label": label, "values": [_vector(row) for row in values]}
-                for label, values in zip(self.chains, self.values, strict=True)
-            ],
-        }
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,14 +99,6 @@ class PairDistance:
     def pair(self) -> tuple[str, str]:
         return (self.first, self.second)
 
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "pair": [self.first, self.second],
-            "kind": self.kind,
-            "distance": _number(self.distance),
-            "safety_distance": self.safety_distance,
-        }
-
 
 @dataclass(frozen=True, slots=True)
 class PenetrationReport:
@@ -167,9 +108,6 @@ class PenetrationReport:
     second: str
     depth: float
     time: float
-
-    def to_wire(self) -> dict[str, object]:
-        return {"pair": [self.first, self.second], "depth": self.depth, "time": self.time}
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,29 +144,6 @@ class StepReport:
         """The chain pairs the rank test found in conflict."""
         return tuple(f for f in self.rank_findings if f.conflict)
 
-    def to_wire(self) -> dict[str, object]:
-        wire: dict[str, object] = {
-            "name": self.name,
-            "reached": self.reached,
-            "time": self.time,
-            "reason": None if self.reason is None else self.reason.value,
-            "cycles": self.cycles,
-            "chains": [c.to_wire() for c in self.chains],
-            "monitoring": [m.to_wire() for m in self.monitors],
-            "events": [e.to_wire() for e in self.events],
-            "rank_test": [f.to_wire() for f in self.rank_findings],
-            "conflicts": [c.to_wire() for c in self.conflicts],
-            "q_start": _vector(self.q_start),
-            "q_end": _vector(self.q_end),
-            "controller": self.mode,
-            "min_distance": None if self.min_distance is None else _number(self.min_distance),
-            "min_distances": [d.to_wire() for d in self.min_distances],
-            "penetrations": [p.to_wire() for p in self.penetrations],
-        }
-        if self.trajectory is not None:
-            wire["trajectory"] = self.trajectory.to_wire()
-        return wire
-
 
 @dataclass(frozen=True, eq=False)
 class ExecutionReport:
@@ -253,15 +168,3 @@ class ExecutionReport:
 
     def step(self, name: str) -> StepReport:
         return find_named(self.steps, name, "step")
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "robot": self.robot,
-            "scene": self.scene,
-            "dt": self.dt,
-            "controller": self.mode,
-            "reached": self.reached,
-            "penetrations": len(self.penetrations),
-            "steps": [s.to_wire() for s in self.steps],
-            "q_final": _vector(self.q_final),
-        }

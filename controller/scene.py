@@ -167,12 +167,6 @@ class Pose(NamedTuple):
         quat /= np.linalg.norm(quat)
         return -quat if quat[3] < 0 else quat
 
-    def to_wire(self) -> dict[str, list[float]]:
-        return {
-            "position": [float(v) for v in self.translation],
-            "quaternion": [float(v) for v in self.quaternion()],
-        }
-
 
 def _frozen(array: np.ndarray) -> np.ndarray:
     array = np.array(array, dtype=float)
@@ -367,23 +361,6 @@ class Scene:
             q_start=self.q_start if q_start is None else tuple(float(v) for v in q_start),
             tool_frames=self.tool_frames if tool_frames is None else dict(tool_frames),
         )
-
-    def to_wire(self) -> dict[str, object]:
-        """The resolved scene (world poses) as JSON-able data."""
-        return {
-            "name": self.name,
-            "base": self.base.to_wire(),
-            "q_start": None if self.q_start is None else list(self.q_start),
-            "tool_frames": dict(self.tool_frames),
-            "objects": {
-                name: {
-                    **self.object_pose(name).to_wire(),
-                    **({"on": obj.parent} if obj.parent else {}),
-                    **({"shape": obj.shape.to_wire()} if obj.shape else {}),
-                }
-                for name, obj in sorted(self.objects.items())
-            },
-        }
 
     # -- internals ----------------------------------------------------------------------------
     def _object(self, name: str, where: str = "") -> SceneObject:

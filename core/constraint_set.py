@@ -71,15 +71,6 @@ class ConstraintSet:
         chains.sort(key=lambda c: c.priority)
         return cls(name, constraints, tuple(chains), tuple(conflicts), count)
 
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "name": self.name,
-            "chains": [c.to_wire() for c in self.chains],
-            "compatible": self.compatible,
-            "conflicts": [c.to_wire() for c in self.conflicts],
-            "conflict_count": self.conflict_count,
-        }
-
 
 @dataclass(frozen=True, slots=True)
 class Ignored:
@@ -89,15 +80,6 @@ class Ignored:
     reason: str
     step: str | None = None
     span: Span = field(default=NO_SPAN, compare=False)
-
-    def to_wire(self) -> dict[str, object]:
-        wire: dict[str, object] = {"text": self.text, "reason": self.reason}
-        if self.step is not None:
-            wire["step"] = self.step
-        if self.span.line:
-            wire["line"] = self.span.line
-            wire["column"] = self.span.column
-        return wire
 
 
 @dataclass(frozen=True)
@@ -113,9 +95,3 @@ class Translation:
 
     def step(self, name: str) -> ConstraintSet:
         return find_named(self.steps, name, "step")
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "steps": [s.to_wire() for s in self.steps],
-            "ignored": [i.to_wire() for i in self.ignored],
-        }

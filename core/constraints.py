@@ -10,7 +10,7 @@ import numpy as np
 from .designator import NO_SPAN, Span
 from .errors import ConstraintError
 from .linkage import Linkage
-from .ranges import INF, Range, wire_number
+from .ranges import INF, Range
 
 
 class Mode(StrEnum):
@@ -48,17 +48,6 @@ class AxisRule:
     tolerance: float
     kind: RuleKind = RuleKind.POSITION
 
-    def to_wire(self) -> dict[str, object]:
-        wire: dict[str, object] = {
-            "axis": self.axis,
-            "relation": self.relation.value,
-            "offset": wire_number(self.offset),
-            "tolerance": wire_number(self.tolerance),
-        }
-        if self.kind is not RuleKind.POSITION:
-            wire["kind"] = self.kind.value
-        return wire
-
 
 @dataclass(frozen=True, slots=True)
 class SymbolicConstraint:
@@ -84,21 +73,6 @@ class ConstraintSource:
 
     constraint: SymbolicConstraint
     rules: tuple[AxisRule, ...]
-
-    def to_wire(self) -> dict[str, object]:
-        c = self.constraint
-        wire: dict[str, object] = {
-            "action": c.action,
-            "tool": c.tool,
-            "object": c.object,
-            "mode": c.mode.value,
-            "rules": [r.to_wire() for r in self.rules],
-        }
-        if c.name is not None:
-            wire["name"] = c.name
-        if c.span.line:
-            wire["line"] = c.span.line
-        return wire
 
     @property
     def label(self) -> str:
@@ -271,22 +245,6 @@ class LinkageConstraint:
             min(self.priority, other.priority),
         )
 
-    def to_wire(self) -> dict[str, object]:
-        """The chain object of DESIGN.md's wire format."""
-        wire: dict[str, object] = {
-            "linkage": self.linkage.value,
-            "tool": self.tool,
-            "object": self.object,
-            "axes": list(self.axes),
-            "positions": [self.position_range(i).to_wire() for i in range(6)],
-            "forces": [self.force_range(i).to_wire() for i in range(6)],
-            "weights": [int(w) for w in self.weights],
-            "sources": [s.to_wire() for s in self.sources],
-        }
-        if self.priority:
-            wire["priority"] = self.priority
-        return wire
-
     def __repr__(self) -> str:
         ranges = ", ".join(
             f"{a}={self.position_range(i)}" for i, a in enumerate(self.axes) if self.weights[i]
@@ -309,15 +267,3 @@ class AxisConflict:
         a = ", ".join(s.label for s in self.first_sources) or "?"
         b = ", ".join(s.label for s in self.second_sources) or "?"
         return f"{self.what} of axis {self.axis!r}: {a} wants {self.first}, {b} wants {self.second}"
-
-    def to_wire(self) -> dict[str, object]:
-        return {
-            "axis": self.axis,
-            "kind": self.what,
-            "ranges": [self.first.to_wire(), self.second.to_wire()],
-            "constraints": [
-                [s.label for s in self.first_sources],
-                [s.label for s in self.second_sources],
-            ],
-            "message": str(self),
-        }

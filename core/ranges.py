@@ -63,17 +63,6 @@ class Range:
             return value - self.hi
         return 0.0
 
-    def to_wire(self) -> list[float | None]:
-        """``[lo, hi]`` with ``None`` for an unbounded end (JSON has no infinity).
-
-        Bounds are rounded to 1e-12 of their unit so that interval arithmetic's float noise
-        (``-0.006500000000000001``) does not reach the wire.
-        """
-        return [
-            None if self.lo == -INF else wire_number(self.lo),
-            None if self.hi == INF else wire_number(self.hi),
-        ]
-
     @classmethod
     def from_wire(cls, pair: list[float | None] | tuple[float | None, float | None]) -> Range:
         lo, hi = pair

@@ -19,6 +19,7 @@ from symbolink.controller import (
     load_panda,
 )
 from symbolink.core import ConstraintSet, Linkage, Mode, Translation
+from symbolink.service.report_answers import ExecutionReportOut, StepReportOut
 
 CYL = Linkage.CYLINDRICAL
 CART = Linkage.CARTESIAN
@@ -65,7 +66,7 @@ def test_pancake_steps_succeed_on_the_bundled_scene(make_pancake_steps, robot, s
     report = execute(make_pancake_steps(), robot, scene, ExecutionOptions(collisions=False))
     assert [s.name for s in report.steps] == ["approach", "under", "lift", "flip"]
     assert report.reached, [(s.name, s.reason) for s in report.steps]
-    assert report.to_wire()["steps"][0]["min_distances"] == []
+    assert ExecutionReportOut.wire_of(report)["steps"][0]["min_distances"] == []
     _, over_oven = _blade_in(robot, scene, report.q_final, "oven")
     assert over_oven[2] > 0.15 - 0.015  # keep over: height > 0.15 above the oven's centre
     assert np.hypot(over_oven[0], over_oven[1]) < 0.15 + 0.015
@@ -89,7 +90,7 @@ def test_with_collisions_no_pancake_step_enters_an_object(mode, make_pancake_ste
     assert blade_oven.safety_distance == pytest.approx(0.001)
     assert 0.0 < blade_oven.distance < 0.01  # the blade ends just above the oven's top
     assert all(d.distance >= d.safety_distance - 1e-3 for d in under.min_distances)
-    wire = report.to_wire()
+    wire = ExecutionReportOut.wire_of(report)
     assert wire["controller"] == mode and wire["penetrations"] == 0
     assert wire["steps"][1]["min_distances"][0]["distance"] == pytest.approx(
         under.min_distances[0].distance
@@ -123,7 +124,7 @@ def test_an_unreachable_step_ends_in_a_timeout(make_chain, robot, scene):
     np.testing.assert_array_equal(second.q_start, first.q_end)
     assert second.reached
     assert not report.reached
-    assert first.to_wire()["reason"] == "timeout"
+    assert StepReportOut.wire_of(first)["reason"] == "timeout"
 
 
 def test_an_incompatible_step_is_not_executed(make_chain, robot, scene):
@@ -137,7 +138,7 @@ def test_an_incompatible_step_is_not_executed(make_chain, robot, scene):
     assert not first.reached and first.reason is FailureReason.INCOMPATIBLE
     assert first.cycles == 0 and first.conflicts
     np.testing.assert_array_equal(first.q_end, first.q_start)
-    assert first.to_wire()["conflicts"][0]["axis"] == "height"
+    assert StepReportOut.wire_of(first)["conflicts"][0]["axis"] == "height"
     assert second.reached
     with pytest.raises(ControllerError, match="incompatible"):
         StepController(bad, robot, scene)
@@ -184,7 +185,7 @@ def test_rank_test_finds_two_chains_on_the_same_direction(make_chain, robot, sce
     assert finding.conflict and finding.conflict_fraction == 1.0
     assert result.rank_conflicts == (finding,)
     assert "'lift'" in finding.first and "'over'" in finding.second
-    assert result.to_wire()["rank_test"][0]["conflict"] is True
+    assert StepReportOut.wire_of(result)["rank_test"][0]["conflict"] is True
 
 
 def test_rank_test_passes_independent_chains(make_chain, robot, scene):
@@ -221,13 +222,13 @@ def test_execution_is_deterministic(make_pancake_steps, robot, scene):
     second = execute(make_pancake_steps(), robot, scene)
     np.testing.assert_array_equal(first.q_final, second.q_final)
     assert [s.cycles for s in first.steps] == [s.cycles for s in second.steps]
-    assert first.to_wire() == second.to_wire()
+    assert ExecutionReportOut.wire_of(first) == ExecutionReportOut.wire_of(second)
 
 
 def test_report_is_json_with_a_trajectory(make_pancake_steps, robot, scene):
     options = ExecutionOptions(record_every=0.05)
     report = execute(Translation(tuple(make_pancake_steps())), robot, scene, options)
-    wire = report.to_wire()
+    wire = ExecutionReportOut.wire_of(report)
     text = json.dumps(wire, allow_nan=False)
     assert '"reached": true' in text
     step = wire["steps"][0]
@@ -247,7 +248,7 @@ def test_report_is_json_with_a_trajectory(make_pancake_steps, robot, scene):
 
 def test_unbounded_range_ends_are_null_on_the_wire(make_chain, robot, scene):
     lift = make_chain(CYL, "world", {"height": (0.2, INF)})
-    wire = execute([ConstraintSet.build("lift", [lift])], robot, scene).to_wire()
+    wire = ExecutionReportOut.wire_of(execute([ConstraintSet.build("lift", [lift])], robot, scene))
     assert wire["steps"][0]["chains"][0]["axes"][0]["range"] == [0.2, None]
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from symbolink.controller import StepMonitor, execute
 from symbolink.core import ConstraintSet, Linkage, Mode
+from symbolink.service.report_answers import MonitorEventOut, StepReportOut
 
 CART = Linkage.CARTESIAN
 KEY = ("spatula.blade", "world", CART)
@@ -57,7 +58,7 @@ def test_a_violated_keep_is_a_hint_with_its_first_violation_time(constraints):
     (event,) = events
     assert event.mode is Mode.KEEP and event.time == pytest.approx(0.2)
     assert "t = 0.200 s" in event.message
-    assert event.to_wire()["mode"] == "keep"
+    assert MonitorEventOut.wire_of(event)["mode"] == "keep"
 
 
 def test_tolerance_counts_as_held(constraints):
@@ -107,6 +108,6 @@ def test_executor_reports_monitoring(make_chain, robot, scene):
     assert not keep_record.held_at_start
     assert any(e.mode is Mode.KEEP and e.time == 0.0 for e in step.events)
     assert not any(e.mode is Mode.MOVE for e in step.events)
-    wire = step.to_wire()
+    wire = StepReportOut.wire_of(step)
     assert wire["monitoring"][1]["first_violation"] == 0.0
     assert wire["events"][0]["kind"] == "hint"

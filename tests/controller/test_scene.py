@@ -190,9 +190,7 @@ def test_scene_file_round_trip(tmp_path, scene):
     path.write_text(json.dumps(data))
     loaded = load_scene(path)
     np.testing.assert_allclose(loaded.object_pose("pancake").translation, [0.5, 0.0, 0.855])
-    wire = loaded.to_wire()
-    json.dumps(wire)
-    assert wire["objects"]["pancake"]["on"] == "oven"
+    assert loaded.objects["pancake"].parent == "oven"
 
 
 def test_with_robot_replaces_the_mount(scene):

@@ -5,6 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from symbolink.core import INF, ConstraintSet, Linkage, LinkageConstraint
 from symbolink.core import conflict_sweep as sweep
+from symbolink.service.answers import StepOut
 
 CYL = Linkage.CYLINDRICAL
 BOUNDS = st.sampled_from([-INF, -1.0, 0.0, 0.5, 1.0, 2.0, INF])
@@ -79,7 +80,7 @@ def test_conflicts_are_counted_in_full_but_listed_up_to_the_limit(monkeypatch):
         assert step.conflict_count == (n // 2) * (n - n // 2)
         assert len(step.conflicts) == len(made) == 100  # the work of listing is bounded
         assert not step.compatible
-        assert step.to_wire()["conflict_count"] == step.conflict_count
+        assert StepOut.wire_of(step)["conflict_count"] == step.conflict_count
 
 
 def test_the_build_never_compares_pairs(monkeypatch):

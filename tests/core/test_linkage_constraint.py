@@ -14,6 +14,7 @@ from symbolink.core import (
     Relation,
     SymbolicConstraint,
 )
+from symbolink.service.answers import StepOut
 
 CYL = Linkage.CYLINDRICAL
 
@@ -114,7 +115,7 @@ def test_constraint_set_merges_per_chain_and_reports_conflicts_without_merging()
     )
     assert not bad.compatible
     assert len(bad.chains) == 2  # left unmerged
-    wire = bad.to_wire()
+    wire = StepOut.wire_of(bad)
     assert wire["compatible"] is False
     assert wire["conflicts"][0]["axis"] == "height"
 

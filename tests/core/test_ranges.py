@@ -2,6 +2,7 @@ import math
 
 import pytest
 from symbolink.core import INF, ConstraintError, Range
+from symbolink.service.answers import range_wire
 
 
 def test_intersection_of_overlapping_ranges():
@@ -18,7 +19,7 @@ def test_touching_ranges_are_not_empty():
 
 def test_unbounded_ends_round_trip_through_the_wire_as_null():
     r = Range(-INF, 0.5)
-    assert r.to_wire() == [None, 0.5]
+    assert range_wire(r) == [None, 0.5]
     assert Range.from_wire([None, 0.5]) == r
     assert Range.from_wire([None, None]).is_unbounded
 
@@ -41,4 +42,4 @@ def test_distance_to_is_zero_inside_and_positive_outside():
 
 
 def test_wire_bounds_carry_no_float_noise():
-    assert Range(-(0.005 + 0.0015), 0.1 + 0.2).to_wire() == [-0.0065, 0.3]
+    assert range_wire(Range(-(0.005 + 0.0015), 0.1 + 0.2)) == [-0.0065, 0.3]

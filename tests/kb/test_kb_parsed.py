@@ -6,6 +6,7 @@ import pytest
 from symbolink.core import Mode
 from symbolink.grammar import parse_text
 from symbolink.kb import translate_plan
+from symbolink.service.answers import IgnoredOut
 
 PANCAKE_PLAN = """
 (plan pancake-flipping
@@ -70,4 +71,4 @@ def test_ignored_instructions_point_at_their_line(kb):
         (3, "unknown object 'moon'"),
     ]
     assert result.ignored[0].text.startswith("('dance'")
-    assert result.ignored[0].to_wire()["line"] == 2
+    assert IgnoredOut.wire_of(result.ignored[0])["line"] == 2

@@ -15,6 +15,7 @@ from symbolink.kb import OntologyLoadError, load_knowledge, translate_plan
 from symbolink.kb import loader as loader_module
 from symbolink.kb.imports import MAX_IMPORT_DEPTH, read_closure
 from symbolink.kb.syntaxes import ACCEPTED, detect
+from symbolink.service.answers import TranslationOut
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 ONTOLOGY_IRI = URIRef("http://symbolink.dev/ontology/symbolink.owl")
@@ -50,7 +51,7 @@ def answers(kb) -> str:
     wires = []
     for name in ("pancake.plan", "pancake_designators.plan"):
         plan = parse_text((EXAMPLES / name).read_text(encoding="utf-8"))
-        wires.append(translate_plan(plan, kb).to_wire())
+        wires.append(TranslationOut.wire_of(translate_plan(plan, kb)))
     return json.dumps(wires, sort_keys=True)
 
 

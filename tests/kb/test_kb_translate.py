@@ -9,6 +9,7 @@ import pytest
 from symbolink.core import INF, Ignored, Linkage, Mode, SymbolicConstraint, UnknownNameError
 from symbolink.core.designator import NamedInstruction, Plan, Span, Step, Triple
 from symbolink.kb import Context, TranslationError, translate, translate_instruction, translate_plan
+from symbolink.service.answers import TranslationOut
 
 
 def item(action, tool=None, obj=None, name=None, priority=0):
@@ -224,7 +225,7 @@ def test_translation_is_json_ready(kb):
             ],
         )
     )
-    wire = translate_plan(p, kb).to_wire()
+    wire = TranslationOut.wire_of(translate_plan(p, kb))
     text = json.dumps(wire)
     chain = wire["steps"][0]["chains"][0]
     assert chain["linkage"] == "cylindrical" and chain["positions"][0] == [None, None]
