@@ -197,13 +197,6 @@ class Shape:
     height: float = 0.0
     size: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
-    def to_wire(self) -> dict[str, object]:
-        if self.kind == "cylinder":
-            return {"kind": "cylinder", "radius": self.radius, "height": self.height}
-        if self.kind == "sphere":
-            return {"kind": "sphere", "radius": self.radius}
-        return {"kind": "box", "size": list(self.size)}
-
 
 @dataclass(frozen=True, slots=True)
 class SceneObject:

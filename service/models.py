@@ -399,6 +399,17 @@ class ProblemOut(_Answer):
     instance: str
 
 
+class ProblemTypeOut(BaseModel):
+    """What a problem ``type`` of this service means (``/problems/<slug>``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    type: str = Field(description="The type's URI, e.g. `/problems/syntax-error`.")
+    title: str
+    status: int
+    description: str
+
+
 #: Where the OpenAPI document keeps :class:`ProblemOut` (``app.py`` puts it there).
 PROBLEM_SCHEMA_REF = "#/components/schemas/ProblemOut"
 
@@ -421,53 +432,3 @@ def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
 def problem_schema() -> dict[str, Any]:
     """The JSON schema of :class:`ProblemOut` for the document's ``components/schemas``."""
     return ProblemOut.model_json_schema(ref_template="#/components/schemas/{model}")
-
-
-# -- knowledge base -----------------------------------------------------------------------------
-class RuleOut(_Answer):
-    axis: str
-    relation: Literal["<", ">", "="]
-    offset: str = Field(description="The offset expression, e.g. `radius(obj2)` or `0.15`.")
-    tolerance: float
-    kind: Literal["position", "force"]
-    offset_value: float | None = None
-    completed_from: str | None = None
-
-
-class ActionOut(_Answer):
-    name: str
-    kind: Literal["position", "force"]
-    default_object: str | None
-    rules: list[RuleOut]
-    phrases: list[dict[str, str]]
-    classes: list[str]
-
-
-class ObjectOut(_Answer):
-    name: str
-    classes: list[str]
-    soma_class: str | None = Field(description="The SOMA class it is aligned with (IRI).")
-    knowrob_class: str | None = Field(description="The legacy KnowRob class, where one exists.")
-    linkage: LinkageName
-    sizes: dict[str, float] = Field(description="[m]: length, width, height, radius, ...")
-    parts: dict[str, str]
-    part_of: str | None
-
-
-class SynonymOut(_Answer):
-    phrase: str
-    action: str
-    mode: Literal["move", "keep"]
-
-
-class KnowledgeInfoOut(_Answer):
-    digest: str
-    source: str | None
-    loaded_at: float = Field(description="Unix time [s].")
-    trigger: str
-    stats: dict[str, int]
-
-
-class ReloadOut(KnowledgeInfoOut):
-    previous_digest: str | None
-    changed: bool

@@ -137,7 +137,9 @@ def tool_frames(scene: Scene) -> dict[str, str]:
 
 
 def scene_objects(scene: Scene) -> list[dict[str, Any]]:
-    """The scene's objects with their world poses and shapes (``shape`` None: a bare frame)."""
+    """The scene's objects with their world poses and shapes (``shape`` a
+    :class:`~symbolink.controller.Shape`, which :class:`SceneObjectOut` serialises; None: a
+    bare frame)."""
     objects = []
     for name in sorted(scene.objects):
         pose = scene.object_pose(name)
@@ -146,7 +148,7 @@ def scene_objects(scene: Scene) -> list[dict[str, Any]]:
             {
                 "name": name,
                 "pose": pose_wire(pose.rotation, pose.translation),
-                "shape": None if shape is None else shape.to_wire(),
+                "shape": shape,  # a Shape: SceneObjectOut's ShapeOut serialises it
                 "on": scene.objects[name].parent,
             }
         )

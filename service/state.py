@@ -41,16 +41,6 @@ class Snapshot:
     loaded_at: float
     trigger: str
 
-    def to_wire(self) -> dict[str, Any]:
-        kb = self.kb
-        return {
-            "digest": kb.digest,
-            "source": str(kb.source_path) if kb.source_path is not None else None,
-            "loaded_at": self.loaded_at,
-            "trigger": self.trigger,
-            "stats": dict(kb.stats()),
-        }
-
 
 @dataclass(frozen=True)
 class LoadAttempt:
@@ -63,14 +53,6 @@ class LoadAttempt:
     error: str | None = None
     title: str | None = None
     details: dict[str, Any] = field(default_factory=dict)
-
-    def to_wire(self) -> dict[str, Any]:
-        wire: dict[str, Any] = {"at": self.at, "trigger": self.trigger, "ok": self.ok}
-        if self.digest is not None:
-            wire["digest"] = self.digest
-        if not self.ok:
-            wire.update(error=self.error, title=self.title, details=self.details)
-        return wire
 
 
 class KnowledgeState:

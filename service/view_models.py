@@ -7,10 +7,11 @@ answers describe the JSON the routes return for the OpenAPI document.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field, model_validator
 
+from .answers import Out, _none
 from .models import Name, PlanIn, _Strict
 
 #: Most configurations one ``POST /v1/scene/poses`` turns into link poses.
@@ -21,10 +22,6 @@ MAX_INSTANCES = 40
 #: ``[x, y, z, qx, qy, qz, qw]``: position [m] and unit quaternion, in the scene's world frame.
 PoseWire = list[float]
 _POSE = "[x, y, z, qx, qy, qz, qw]: position [m] and unit quaternion in the scene's world frame."
-
-
-class _Answer(BaseModel):
-    model_config = ConfigDict(extra="allow")
 
 
 class ScenePosesRequest(_Strict):
@@ -43,25 +40,49 @@ class ScenePosesRequest(_Strict):
     )
 
 
-class LinkShapeOut(_Answer):
+def _optional(description: str) -> Any:
+    return Field(default=None, exclude_if=_none, description=description)
+
+
+class ShapeOut(Out):
+    """A link's or object's shape, sizes [m]: `cylinder` (radius; length along z for a link,
+    height for an object), `box` (size x, y, z), `sphere` (radius), `capsule` (radius, length)
+    or `other` (a mesh: `type`, not drawn)."""
+
+    kind: Literal["cylinder", "box", "sphere", "capsule", "other"]
+    radius: float | None = _optional("[m]")
+    length: float | None = _optional("[m] along z (a link's cylinder or capsule).")
+    height: float | None = _optional("[m] along z (an object's cylinder).")
+    size: list[float] | None = _optional("[m] edge lengths x, y, z.")
+    type: str | None = _optional("The geometry's type (`other`).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _of_shape(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            return value
+        # A scene object's Shape (controller/scene.py): only the sizes of its kind.
+        if value.kind == "cylinder":
+            return {"kind": "cylinder", "radius": value.radius, "height": value.height}
+        if value.kind == "sphere":
+            return {"kind": "sphere", "radius": value.radius}
+        return {"kind": "box", "size": list(value.size)}
+
+
+class LinkShapeOut(Out):
     name: str = Field(description="The visual element's name (URDF link name + index).")
     frame: str = Field(description="The robot frame (URDF link) it is attached to.")
-    shape: dict[str, Any] = Field(
-        description="`cylinder` (radius, length along z), `box` (size x, y, z), `sphere` "
-        "(radius), `capsule` or `other` (a mesh: not drawn); sizes [m]."
-    )
+    shape: ShapeOut
 
 
-class SceneObjectOut(_Answer):
+class SceneObjectOut(Out):
     name: str
     pose: PoseWire = Field(description=_POSE)
-    shape: dict[str, Any] | None = Field(
-        description="`cylinder` (radius, height along z) or `box` (size); null: a bare frame."
-    )
+    shape: ShapeOut | None = Field(description="Null: a bare frame.")
     on: str | None = Field(description="The object it rests on, if any.")
 
 
-class SceneViewOut(_Answer):
+class SceneViewOut(Out):
     """A robot in a scene: link shapes, their world poses per configuration, the objects."""
 
     robot: str
@@ -89,27 +110,33 @@ class InstancesRequest(PlanIn):
     seed: int = Field(default=0, ge=0, le=2**32 - 1, description="Seed of the random starts.")
 
 
-class InstanceGroupOut(_Answer):
+class InstanceGroupOut(Out):
     label: str
     constraints: list[str] = Field(description="The step's constraints in this group.")
     poses: list[PoseWire] = Field(description="Allowed poses of the tool frame. " + _POSE)
     tries: int = Field(description="Random starts projected to find them.")
 
 
-class InstancesOut(_Answer):
+class ToolShapeOut(Out):
+    name: str
+    shape: ShapeOut
+    pose: PoseWire = Field(description="Relative to the tool frame. " + _POSE)
+
+
+class InstancesOut(Out):
     """Allowed tool poses of a step (figures 5 and 6 of the paper) with and without one
     constraint; every pose satisfies every chain of its group."""
 
     step: str
     tool: str = Field(description="The symbolic tool frame of the step's first chain.")
     tool_frame: str = Field(description="The robot frame it maps to.")
-    tool_shapes: list[dict[str, Any]] = Field(
+    tool_shapes: list[ToolShapeOut] = Field(
         description="The tool's visual shapes with their poses relative to the tool frame."
     )
     groups: list[InstanceGroupOut]
 
 
-class AxisOut(_Answer):
+class AxisOut(Out):
     name: str
     index: int
     unit: str = Field(description="`m` or `rad`.")

@@ -113,4 +113,4 @@ async def instances(
         }
 
     answer = await anyio.to_thread.run_sync(run, limiter=limiter)
-    return Response(encode(answer), media_type="application/json")
+    return Response(encode(InstancesOut.wire_of(answer)), media_type="application/json")

@@ -10,76 +10,22 @@ from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from starlette.concurrency import run_in_threadpool
 
 from ..errors import InvalidCredentials, MissingCredentials, ReloadDisabled
-from ..models import (
+from ..kb_answers import (
     ActionOut,
     KnowledgeInfoOut,
     ObjectOut,
     ReloadOut,
     SynonymOut,
-    problem_responses,
+    actions_wire,
+    objects_wire,
+    synonyms_wire,
 )
+from ..models import problem_responses
 from ..pipeline import encode
 from ..services import ServicesDep
 from ..settings import Settings
 
 router = APIRouter(prefix="/v1/kb", tags=["knowledge base"])
-
-
-def _rule(rule: Any) -> dict[str, Any]:
-    wire: dict[str, Any] = {
-        "axis": rule.axis,
-        "relation": rule.relation.value,
-        "offset": rule.offset_expression,
-        "tolerance": rule.tolerance,
-        "kind": rule.kind.value,
-    }
-    if rule.offset_value is not None:
-        wire["offset_value"] = rule.offset_value
-    if rule.completed_from is not None:
-        wire["completed_from"] = rule.completed_from
-    return wire
-
-
-def actions_wire(kb: Any) -> list[dict[str, Any]]:
-    return [
-        {
-            "name": a.name,
-            "kind": "force" if a.is_force else "position",
-            "default_object": a.default_object,
-            "rules": [_rule(r) for r in a.rules],
-            "phrases": [{"phrase": p, "mode": m.value} for p, m in a.phrases],
-            "classes": list(a.classes),
-        }
-        for a in sorted(kb.actions.values(), key=lambda a: a.name)
-    ]
-
-
-def objects_wire(kb: Any) -> list[dict[str, Any]]:
-    return [
-        {
-            "name": o.name,
-            "classes": list(o.classes),
-            "soma_class": o.soma_class,
-            "knowrob_class": o.knowrob_class,
-            "linkage": o.linkage.value,
-            "sizes": dict(o.sizes)
-            or {
-                k: getattr(o, k)
-                for k in ("length", "width", "height", "radius")
-                if getattr(o, k, None) is not None
-            },
-            "parts": dict(o.parts),
-            "part_of": o.part_of,
-        }
-        for o in sorted(kb.objects.values(), key=lambda o: o.name)
-    ]
-
-
-def synonyms_wire(kb: Any) -> list[dict[str, Any]]:
-    return [
-        {"phrase": phrase, "action": action, "mode": mode.value}
-        for phrase, (action, mode) in sorted(kb.phrases.items())
-    ]
 
 
 def none_match(header: str | None, etag: str) -> bool:
@@ -130,12 +76,12 @@ LISTING_RESPONSES: dict[int | str, dict[str, Any]] = {
 
 
 @router.get("", response_model=KnowledgeInfoOut, responses=problem_responses(503))
-async def kb_info(services: ServicesDep) -> dict[str, Any]:
+async def kb_info(services: ServicesDep) -> Response:
     """The serving snapshot: digest, source file, when it was loaded, counts."""
     services.state.require()
     snapshot = services.state.current
     assert snapshot is not None
-    return snapshot.to_wire()
+    return Response(encode(KnowledgeInfoOut.wire_of(snapshot)), media_type="application/json")
 
 
 @router.get("/actions", response_model=list[ActionOut], responses=LISTING_RESPONSES)
@@ -187,7 +133,7 @@ def check_token(settings: Settings, token: str | None) -> None:
 async def reload(
     services: ServicesDep,
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(bearer)],
-) -> dict[str, Any]:
+) -> Response:
     """Load, reason and compile the configured ontology again and swap it in atomically.
 
     An unreadable or inconsistent ontology is refused (422, with the reasons) and the previous
@@ -197,10 +143,5 @@ async def reload(
     """
     check_token(services.settings, credentials.credentials if credentials else None)
     previous, current = await run_in_threadpool(services.state.reload, "api")
-    before = previous.kb.digest if previous is not None else None
-    return {
-        "digest": current.kb.digest,
-        "previous_digest": before,
-        "changed": before != current.kb.digest,
-        **{k: v for k, v in current.to_wire().items() if k != "digest"},
-    }
+    answer = ReloadOut.of(previous, current).model_dump()
+    return Response(encode(answer), media_type="application/json")

@@ -17,19 +17,8 @@ from .kb import LISTING_RESPONSES, _cached_listing
 router = APIRouter(prefix="/v1/kb", tags=["knowledge base"])
 
 
-def axes_wire(kb: Any) -> list[dict[str, Any]]:
-    return [
-        {
-            "name": a.name,
-            "index": a.index,
-            "unit": a.unit,
-            "linkages": [linkage.value for linkage in a.linkages],
-            "extent": a.extent,
-            "counterparts": list(a.counterparts),
-            "classes": list(a.classes),
-        }
-        for a in sorted(kb.axes.values(), key=lambda a: (a.index, a.name))
-    ]
+def axes_wire(kb: Any) -> list[Any]:
+    return [AxisOut.wire_of(a) for a in sorted(kb.axes.values(), key=lambda a: (a.index, a.name))]
 
 
 @router.get("/axes", response_model=list[AxisOut], responses=LISTING_RESPONSES)

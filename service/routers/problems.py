@@ -5,13 +5,13 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 from starlette.exceptions import HTTPException
 
-from ..models import problem_responses
+from ..models import ProblemTypeOut, problem_responses
 from ..problems import PROBLEM_TYPES
 
 router = APIRouter(tags=["operations"])
 
 
-@router.get("/problems", summary="Problem types")
+@router.get("/problems", summary="Problem types", response_model=list[ProblemTypeOut])
 async def problem_types() -> list[dict[str, object]]:
     """Every problem type this service answers with."""
     return [
@@ -38,6 +38,7 @@ _SLUG = {
 @router.get(
     "/problems/{slug}",
     summary="One problem type",
+    response_model=ProblemTypeOut,
     responses=problem_responses(404),
     openapi_extra=_SLUG,
 )

@@ -26,7 +26,8 @@ async def _view(
     def work() -> bytes:
         from ..scene_view import scene_view  # Pinocchio: not at import time
 
-        return encode(scene_view(runtime.robot(robot), runtime.scene(scene), q))
+        view = scene_view(runtime.robot(robot), runtime.scene(scene), q)
+        return encode(SceneViewOut.wire_of(view))
 
     answer = await anyio.to_thread.run_sync(work, limiter=limiter)
     return Response(answer, media_type="application/json")
