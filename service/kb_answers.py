@@ -139,16 +139,11 @@ class KnowledgeInfoOut(Out):
         return value if isinstance(value, dict) else _snapshot(value)
 
 
-class ReloadOut(Out):
+class ReloadOut(KnowledgeInfoOut):
     """A reload's outcome: the new snapshot, the previous digest, whether it changed."""
 
-    digest: str
     previous_digest: str | None
     changed: bool
-    source: str | None
-    loaded_at: float = Field(description="Unix time [s].")
-    trigger: str
-    stats: dict[str, int]
 
     @classmethod
     def of(cls, previous: Any, current: Any) -> ReloadOut:
