@@ -119,21 +119,14 @@ class Pose(NamedTuple):
 
     @classmethod
     def from_rpy(cls, position: Sequence[float], rpy: Sequence[float], what: str = "pose") -> Pose:
-        """From ``position`` [m] and ``rpy`` [rad]: ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+        """From ``position`` [m] and ``rpy`` [rad]: ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the URDF
+        convention, which is Pinocchio's ``pinocchio.rpy.rpyToMatrix`` (used here)."""
+        import pinocchio as pin  # not at import time: a scene file is read without it
+
         angles = np.asarray(rpy, dtype=float)
         if angles.shape != (3,) or not np.isfinite(angles).all():
             raise SceneError(f"{what}: rpy is three finite angles [rad], got {angles}")
-        roll, pitch, yaw = (float(a) for a in angles)
-        cr, sr = math.cos(roll), math.sin(roll)
-        cp, sp = math.cos(pitch), math.sin(pitch)
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        rotation = np.array(
-            [
-                [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                [-sp, cp * sr, cp * cr],
-            ]
-        )
+        rotation = pin.rpy.rpyToMatrix(*(float(a) for a in angles))
         return cls(_frozen(rotation), _frozen(_position(position, what)))
 
     def compose(self, other: Pose | tuple[np.ndarray, np.ndarray]) -> Pose:

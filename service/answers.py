@@ -109,8 +109,8 @@ class SourceOut(Out):
 
 
 class ChainOut(Out):
-    """Eq. 1 on one tool/object chain: per axis of the linkage a position range [m] or [rad],
-    a force range [N] or [N m] (null = unbounded) and a weight (0 = free)."""
+    """The low-level constraint of one tool/object chain: per axis of the linkage a position
+    range [m] or [rad], a force range [N] or [N m] (null = unbounded) and a weight (0 = free)."""
 
     linkage: LinkageName
     tool: str
@@ -126,7 +126,7 @@ class ChainOut(Out):
 
 
 class ConflictOut(Out):
-    """Eq. 6 failed on ``axis``: both constraints weight it and their ranges do not meet."""
+    """Two constraints of one chain both weight ``axis`` and their ranges do not meet."""
 
     axis: str
     kind: Kind
@@ -187,7 +187,7 @@ class TranslationOut(Out):
 
 # -- /v1/check ----------------------------------------------------------------------------------
 class RankOut(Out):
-    """Eq. 7 between two chains on different reference objects over ``samples`` robot
+    """The rank test of two chains on different reference objects over ``samples`` robot
     configurations: ``conflict`` (put them in a hierarchy), ``orthogonal`` (never interfere)."""
 
     chains: list[str] = Field(description="Labels of the two chains (their constraints).")

@@ -48,7 +48,19 @@ def orientation(
     m00: float, m10: float, r20: float, r21: float, r22: float
 ) -> tuple[float, float, float, float, float, float, float]:
     """``(roll, pitch, yaw, cos pitch, sin pitch, cos roll (floored), tan roll)`` from the
-    entries ``m00, m10`` of ``R_B_T`` and ``r20, r21, r22`` of ``R_O_T`` (B's z = O's z)."""
+    entries ``m00, m10`` of ``R_B_T`` and ``r20, r21, r22`` of ``R_O_T`` (B's z = O's z).
+
+    ``R_B_T = Rz(pitch) Ry(roll) Rx(yaw)`` is Pinocchio's RPY convention with the names moved
+    (``pinocchio.rpy.matrixToRpy(R_B_T)`` = ``(yaw, roll, pitch)``; tests/controller/
+    test_rpy_pinocchio.py shows the two agree to ~1e-15 / cos(roll) rad). Kept rather than
+    calling Pinocchio because this runs on five plain floats in every control cycle (a 3×3
+    array and a call per chain would cost more than the formula) and because the Jacobian rows
+    use the same parameterisation. Like every RPY decomposition it is singular at
+    roll = ±π/2: there Pinocchio (Eigen's ``eulerAngles``) still returns a consistent split of
+    pitch and yaw, which needs entries this function is not given; ours loses about
+    1e-15 / cos(roll) rad (1e-8 rad at cos(roll) = 1e-7), and the Jacobian rows floor cos(roll)
+    at ``COS_ROLL_EPSILON`` anyway.
+    """
     pitch = math.atan2(m10, m00)
     roll = math.atan2(-r20, math.hypot(m00, m10))
     yaw = math.atan2(r21, r22)
