@@ -41,9 +41,6 @@ class Box:
         half = np.asarray(self.size) / 2.0
         return rng.uniform(-half, half, size=(n, 3)) + np.asarray(self.offset)
 
-    def to_wire(self) -> dict[str, list[float]]:
-        return {"size": list(self.size), "offset": list(self.offset)}
-
 
 #: The paper's text: 30 random poses in a 0.3 × 0.3 × 0.4 m space.
 PAPER_BOX = Box((0.3, 0.3, 0.4))

@@ -41,6 +41,8 @@ class TrialResult:
         return self.reached["pose"]
 
     def to_wire(self) -> dict[str, object]:
+        # The evaluation's result file (`symbolink evaluate --json`), not a service answer: no
+        # pydantic model describes it (the service never sends it).
         return {
             "seed": self.seed,
             "index": self.index,
@@ -132,6 +134,8 @@ class Evaluation:
         }
 
     def to_wire(self) -> dict[str, object]:
+        # The result file of `symbolink evaluate --json` (docs/evaluation.md), not a service
+        # answer; kept as a dict for the CLI.
         config, targets = self.config, self.pose_targets
         results = {"constraint": self.summary("constraint")}
         results |= {mode: self.summary(mode) for mode in config.controllers}

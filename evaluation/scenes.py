@@ -56,7 +56,8 @@ class ToolMount:
         return mount_tool(robot, position, quaternion, crank=HANDLE_CRANK)
 
     def to_wire(self, robot: RobotModel) -> dict[str, object]:
-        """Name and the pose actually in ``robot`` (after :meth:`apply`)."""
+        """Name and the pose actually in ``robot`` (after :meth:`apply`): a member of the
+        evaluation's result file (not a service answer)."""
         from symbolink.controller.tool_mount import tool_in_parent
 
         position, quaternion = tool_in_parent(robot)

@@ -61,6 +61,22 @@ def _name_request_examples(app: FastAPI) -> None:
                 continue
             content = operation.get("requestBody", {}).get("content", {})
             content.setdefault("application/json", {})["examples"] = named
+        _restore_answer_examples(document)
         return document
 
     app.openapi = openapi  # type: ignore[method-assign]
+
+
+def _restore_answer_examples(document: dict[str, Any]) -> None:
+    """Put the answer models' examples back as they are: FastAPI drops every null member of
+    the document it builds, which would leave ``"reason": null`` out of an example answer and
+    make it one the schema refuses."""
+    from .answers import CheckOut, TranslationOut
+    from .models import ProblemOut
+    from .report_answers import ExecuteOut
+
+    schemas = document.get("components", {}).get("schemas", {})
+    for model in (TranslationOut, CheckOut, ExecuteOut, ProblemOut):
+        extra = model.model_config.get("json_schema_extra")
+        if model.__name__ in schemas and isinstance(extra, dict):
+            schemas[model.__name__]["examples"] = extra["examples"]

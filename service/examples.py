@@ -165,21 +165,39 @@ CHECK_ANSWER: dict[str, Any] = {
     "compatible": False,
 }
 
-#: An execution answer, shortened (steps also carry monitoring, events, rank tests, q).
+
+def _held(constraint: str, mode: str) -> dict[str, Any]:
+    return {
+        "constraint": constraint,
+        "mode": mode,
+        "tool": "spatula",
+        "object": "world",
+        "held_at_start": True,
+        "held_at_end": True,
+        "held_throughout": True,
+        "first_violation": None,
+    }
+
+
+_Q_START = [0.0, 0.0, 0.0, -1.5707963267948966, 0.0, 0.0, 1.5707963267948966]
+#: The answer to EXECUTE_REQUESTS[0] with `"collisions": false` (no pairs checked): the height
+#: already held at the start, hence the hint; no trajectory recorded.
 EXECUTE_ANSWER: dict[str, Any] = {
     "ignored": [],
     "report": {
         "robot": "lwr4_spatula",
         "scene": "pancake",
         "dt": 0.01,
+        "controller": "dls",
         "reached": True,
+        "penetrations": 0,
         "steps": [
             {
                 "name": "main",
                 "reached": True,
-                "time": 0.01,
+                "time": 0.0,
                 "reason": None,
-                "cycles": 1,
+                "cycles": 0,
                 "chains": [
                     {
                         "label": "('horizontal', 'spatula', 'world') + "
@@ -192,15 +210,38 @@ EXECUTE_ANSWER: dict[str, Any] = {
                         "axes": [
                             {
                                 "axis": "height",
-                                "value": 0.201,
+                                "value": 0.2,
                                 "range": [0.2015, None],
                                 "satisfied": True,
                             }
                         ],
                     }
                 ],
+                "monitoring": [
+                    _held("('horizontal', 'spatula', 'world')", "keep"),
+                    _held("('lift', 'spatula', 'world')", "move"),
+                ],
+                "events": [
+                    {
+                        "kind": "hint",
+                        "constraint": "('lift', 'spatula', 'world')",
+                        "mode": "move",
+                        "time": 0.0,
+                        "message": "move constraint ('lift', 'spatula', 'world') already held "
+                        "at the start of the step: there was nothing to move",
+                    }
+                ],
+                "rank_test": [],
+                "conflicts": [],
+                "q_start": _Q_START,
+                "q_end": _Q_START,
+                "controller": "dls",
+                "min_distance": None,
+                "min_distances": [],
+                "penetrations": [],
             }
         ],
+        "q_final": _Q_START,
     },
 }
 

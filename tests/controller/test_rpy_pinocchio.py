@@ -1,10 +1,11 @@
 """Our RPY angles against Pinocchio's ``pinocchio.rpy`` (rpyToMatrix, matrixToRpy), on random
 angles and near the gimbal lock (roll = ±π/2).
 
-Scene poses use Pinocchio's rpyToMatrix itself (the same URDF convention). The linkage kernels
-keep their own decomposition (five plain floats per control cycle; see
-``controller/linkages/base.py``): ``R_B_T = Rz(pitch) Ry(roll) Rx(yaw)``, which is Pinocchio's
-``Rz(y) Ry(p) Rx(r)`` with (r, p, y) = (yaw, roll, pitch).
+Both keep their own formulas, with the reasons in their docstrings (``Pose.from_rpy`` in
+controller/scene.py: the URDF convention, rpyToMatrix's to the last bits; the linkage kernels,
+controller/linkages/base.py: five plain floats per control cycle). The kernels' orientation is
+``R_B_T = Rz(pitch) Ry(roll) Rx(yaw)``, Pinocchio's ``Rz(y) Ry(p) Rx(r)`` with
+(r, p, y) = (yaw, roll, pitch).
 """
 
 from __future__ import annotations

@@ -109,6 +109,21 @@ def test_every_operation_is_exercised(answered):
                 assert (method, path) in asked, f"{method.upper()} {path} has no answer checked"
 
 
+def test_the_documents_answer_examples_validate_against_their_schemas(answered):
+    """The examples Swagger UI shows for answers (TranslationOut, CheckOut, ExecuteOut, ...)."""
+    doc, _ = answered
+    documented = {
+        name: schema["examples"]
+        for name, schema in doc["components"]["schemas"].items()
+        if name.endswith("Out") and "examples" in schema
+    }
+    assert {"TranslationOut", "CheckOut", "ExecuteOut", "ProblemOut"} <= set(documented)
+    for name, examples_of_schema in documented.items():
+        schema = {"$ref": f"#/components/schemas/{name}", "components": doc["components"]}
+        for example in examples_of_schema:
+            jsonschema.Draft202012Validator(schema).validate(example)
+
+
 def test_a_drifted_answer_is_caught(answered):
     """The check can fail: an answer with a member its schema does not declare is refused."""
     doc, answers = answered
