@@ -7,20 +7,52 @@ type's, a ``before`` validator on the model is the one mapping of that type), du
 of numbers is Python's (``1e-05``; pydantic's own JSON writer spells it ``0.00001``). The routes
 declare these models as ``response_model``, so the OpenAPI schema is the schema of the bytes.
 
-Keys that the format leaves out when they say nothing (``priority`` 0, a position rule's
-``kind``, a source without a name or line, ...) are excluded by ``exclude_if``.
+A member that has a default is left out of the answer when it has that value (``priority`` 0,
+a position rule's ``kind``, a source without a name or line, ...): :meth:`Out.wire_of` dumps
+with ``exclude_defaults`` (in pydantic-core, no Python call per member).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Any, Literal
 
-from pydantic import AliasPath, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import (
+    MISSING,
+    AliasPath,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    model_validator,
+)
+from pydantic_core import PydanticSerializationError
 from symbolink.core.ranges import wire_number
 
 from . import examples
 from .models import LinkageName
+from .pipeline import encode
+
+#: Where pydantic-core's JSON and Python's ``json`` spell a value differently: pydantic writes
+#: 1e-7 <= |x| < 1e-4 as a decimal (``0.00001``; Python ``1e-05``) and a one-digit negative
+#: exponent as ``1.5e-7`` (Python ``1.5e-07``); strings are escaped alike (every code point but
+#: lone surrogates, which pydantic refuses). A match, in a number or in a string, sends the
+#: answer to ``json.dumps`` (tests/service/test_service_answer_writer.py checks this).
+_SPELLED_OTHERWISE = re.compile(rb"0\.0000|e-\d(?!\d)")
+
+
+def write_json(model: BaseModel) -> bytes:
+    """``model`` as the bytes of the wire format (members at their default left out): written
+    by pydantic-core, or by :func:`~symbolink.service.pipeline.encode` where the two would
+    spell something differently, so the bytes never depend on the writer."""
+    try:
+        text = model.__pydantic_serializer__.to_json(model, exclude_defaults=True)
+    except PydanticSerializationError:  # a lone surrogate: UTF-8 cannot carry it raw
+        text = None
+    if text is None or _SPELLED_OTHERWISE.search(text) is not None:
+        return encode(model.model_dump(exclude_defaults=True))
+    return text
 
 
 class Out(BaseModel):
@@ -32,16 +64,17 @@ class Out(BaseModel):
 
     @classmethod
     def wire_of(cls, obj: Any) -> Any:
-        """``obj`` (a core object, or a dict of this shape) as JSON-able data in this format."""
-        return cls.model_validate(obj).model_dump()
+        """``obj`` (a core object, or a dict of this shape) as JSON-able data in this format;
+        members at their default left out."""
+        return cls.model_validate(obj).model_dump(exclude_defaults=True)
+
+    @classmethod
+    def wire_bytes(cls, obj: Any) -> bytes:
+        """``obj`` as the bytes of the answer (:func:`write_json`)."""
+        return write_json(cls.model_validate(obj))
 
 
-def _none(value: Any) -> bool:
-    return value is None
-
-
-def _falsy(value: Any) -> bool:
-    return not value
+_INF = math.inf
 
 
 def _bound(value: float) -> float | None:
@@ -57,10 +90,14 @@ def range_wire(value: Any) -> Any:
 
 
 def _six_ranges(value: Any) -> Any:
-    """A (6, 2) array of ``[lo, hi]`` (±inf unbounded) as six wire ranges."""
+    """A (6, 2) array of ``[lo, hi]`` (±inf unbounded) as six wire ranges (as
+    :func:`range_wire`, written out: this runs for every chain of every answer)."""
     if isinstance(value, list):
         return value
-    return [[_bound(lo), _bound(hi)] for lo, hi in value.tolist()]
+    return [
+        [None if lo == -_INF else round(lo, 12), None if hi == _INF else round(hi, 12)]
+        for lo, hi in value.tolist()
+    ]
 
 
 def _weights(value: Any) -> Any:
@@ -74,8 +111,11 @@ RangeOut = Annotated[
     Field(min_length=2, max_length=2, description="[lo, hi]; null = unbounded"),
 ]
 SixRanges = Annotated[
-    list[RangeOut], BeforeValidator(_six_ranges), Field(min_length=6, max_length=6)
+    list[Annotated[list[Bound], Field(min_length=2, max_length=2)]],
+    BeforeValidator(_six_ranges),
+    Field(min_length=6, max_length=6, description="[lo, hi] per axis; null = unbounded"),
 ]
+
 Kind = Literal["position", "force"]
 ModeName = Literal["move", "keep"]
 
@@ -89,7 +129,7 @@ class AxisRuleOut(Out):
     relation: Literal["<", ">", "="]
     offset: Annotated[float, BeforeValidator(wire_number)]
     tolerance: Annotated[float, BeforeValidator(wire_number)]
-    kind: Kind = Field(default="position", exclude_if=lambda kind: kind == "position")
+    kind: Kind = "position"
 
 
 class SourceOut(Out):
@@ -100,11 +140,11 @@ class SourceOut(Out):
     object: str = Field(validation_alias=AliasPath("constraint", "object"))
     mode: ModeName = Field(validation_alias=AliasPath("constraint", "mode"))
     rules: list[AxisRuleOut]
-    name: str | None = Field(
-        default=None, validation_alias=AliasPath("constraint", "name"), exclude_if=_none
-    )
-    line: int | None = Field(
-        default=None, validation_alias=AliasPath("constraint", "span", "line"), exclude_if=_falsy
+    name: str | None = Field(default=None, validation_alias=AliasPath("constraint", "name"))
+    line: int = Field(
+        default=0,
+        validation_alias=AliasPath("constraint", "span", "line"),
+        description="1-based line in the plan text; left out when unknown (0).",
     )
 
 
@@ -122,7 +162,7 @@ class ChainOut(Out):
         list[Literal[0, 1]], BeforeValidator(_weights), Field(min_length=6, max_length=6)
     ]
     sources: list[SourceOut]
-    priority: int = Field(default=0, exclude_if=lambda priority: priority == 0)
+    priority: int = Field(default=0, description="Hierarchy level, 0 = highest (left out).")
 
 
 class ConflictOut(Out):
@@ -166,13 +206,9 @@ class IgnoredOut(Out):
 
     text: str
     reason: str
-    step: str | None = Field(default=None, exclude_if=_none)
-    line: int | None = Field(
-        default=None, validation_alias=AliasPath("span", "line"), exclude_if=_falsy
-    )
-    column: int | None = Field(
-        default=None, validation_alias=AliasPath("span", "column"), exclude_if=_falsy
-    )
+    step: str | None = None
+    line: int = Field(default=0, validation_alias=AliasPath("span", "line"))
+    column: int = Field(default=0, validation_alias=AliasPath("span", "column"))
 
 
 class TranslationOut(Out):
@@ -214,8 +250,8 @@ class CheckStepOut(StepOut):
     """A checked step; ``rank_tests`` only when the rank test was asked for (null: skipped,
     see ``rank_test_skipped``)."""
 
-    rank_tests: list[RankOut] | None = None
-    rank_test_skipped: str | None = Field(default=None, exclude_if=_none)
+    rank_tests: list[RankOut] | MISSING | None = MISSING  # type: ignore[valid-type]
+    rank_test_skipped: str | None = None
 
 
 class CheckOut(Out):
@@ -225,17 +261,17 @@ class CheckOut(Out):
 
     steps: list[CheckStepOut]
     compatible: bool
-    robot: str | None = Field(default=None, exclude_if=_none)
-    scene: str | None = Field(default=None, exclude_if=_none)
+    robot: str | None = None
+    scene: str | None = None
 
 
 #: Why an incompatible step has no rank test.
 RANK_TEST_SKIPPED = "the step is incompatible (Eq. 6 conflicts)"
 
 
-def check_wire(
+def check_answer(
     steps: list[Any], rank_tests: list[Any] | None, robot: str | None, scene: str | None
-) -> dict[str, Any]:
+) -> CheckOut:
     """The ``/v1/check`` answer of the constraint sets ``steps``; ``rank_tests`` (one list of
     :class:`RankFinding` per step, None for a step not tested) when the rank test ran."""
     checked = []
@@ -250,8 +286,6 @@ def check_wire(
                 update["rank_test_skipped"] = RANK_TEST_SKIPPED
             out = out.model_copy(update=update)
         checked.append(out)
-    answer = CheckOut(
+    return CheckOut(
         steps=checked, compatible=all(s.compatible for s in steps), robot=robot, scene=scene
     )
-    exclude = None if rank_tests is not None else {"steps": {"__all__": {"rank_tests"}}}
-    return answer.model_dump(exclude=exclude)

@@ -8,7 +8,7 @@ from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
-from .answers import Kind, ModeName, Out, _none
+from .answers import Kind, ModeName, Out
 from .models import LinkageName
 
 
@@ -23,8 +23,8 @@ class RuleOut(Out):
     )
     tolerance: float
     kind: Kind
-    offset_value: float | None = Field(default=None, exclude_if=_none)
-    completed_from: str | None = Field(default=None, exclude_if=_none)
+    offset_value: float | None = None
+    completed_from: str | None = None
 
 
 class PhraseOut(Out):
@@ -160,12 +160,10 @@ class LoadAttemptOut(Out):
     at: float = Field(description="Unix time [s].")
     trigger: str
     ok: bool
-    digest: str | None = Field(default=None, exclude_if=_none)
-    error: str | None = Field(default=None, exclude_if=_none, description="When not `ok`.")
-    title: str | None = Field(default=None, exclude_if=_none, description="When not `ok`.")
-    details: dict[str, Any] | None = Field(
-        default=None, exclude_if=_none, description="When not `ok`."
-    )
+    digest: str | None = None
+    error: str | None = Field(default=None, description="When not `ok`.")
+    title: str | None = Field(default=None, description="When not `ok`.")
+    details: dict[str, Any] | None = Field(default=None, description="When not `ok`.")
 
     @model_validator(mode="before")
     @classmethod

@@ -86,6 +86,10 @@ def encode(wire: Any) -> bytes:
 
 def encode_answer(wire: Any, settings: Settings) -> bytes:
     """:func:`encode`, refused (422) when larger than ``max_answer_bytes``."""
-    answer = encode(wire)
+    return sized_answer(encode(wire), settings)
+
+
+def sized_answer(answer: bytes, settings: Settings) -> bytes:
+    """``answer``, refused (422) when larger than ``max_answer_bytes``."""
     over_limit("answer size", len(answer), settings.max_answer_bytes, "max_answer_bytes", " bytes")
     return answer

@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BeforeValidator, ConfigDict, Field, model_validator
 
 from . import examples
-from .answers import ConflictOut, IgnoredOut, ModeName, Out, RangeOut, RankOut, _none
+from .answers import ConflictOut, IgnoredOut, ModeName, Out, RangeOut, RankOut
 
 
 def _vector(value: Any) -> Any:
@@ -39,8 +39,8 @@ class AxisReportOut(Out):
     value: float | None
     range: RangeOut
     satisfied: bool
-    force: float | None = Field(default=None, exclude_if=_none)
-    force_range: RangeOut | None = Field(default=None, exclude_if=_none)
+    force: float | None = None
+    force_range: RangeOut | None = None
 
 
 class ChainReportOut(Out):
@@ -148,7 +148,7 @@ class StepReportOut(Out):
     min_distance: float | None
     min_distances: list[PairDistanceOut]
     penetrations: list[PenetrationOut]
-    trajectory: TrajectoryOut | None = Field(default=None, exclude_if=_none)
+    trajectory: TrajectoryOut | None = None
 
 
 class ExecutionReportOut(Out):

@@ -11,7 +11,7 @@ from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
-from .answers import Out, _none
+from .answers import Out
 from .models import Name, PlanIn, _Strict
 
 #: Most configurations one ``POST /v1/scene/poses`` turns into link poses.
@@ -41,7 +41,7 @@ class ScenePosesRequest(_Strict):
 
 
 def _optional(description: str) -> Any:
-    return Field(default=None, exclude_if=_none, description=description)
+    return Field(default=None, description=description)
 
 
 class ShapeOut(Out):

@@ -7,11 +7,11 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from symbolink.core import ConstraintSet
 
-from ..answers import CheckOut, check_wire
+from ..answers import CheckOut, check_answer, write_json
 from ..disconnect import cancelled_on_disconnect
 from ..errors import over_limit
 from ..models import CheckRequest, problem_responses
-from ..pipeline import encode_answer
+from ..pipeline import sized_answer
 from ..rank import rank_work
 from ..services import ServicesDep
 
@@ -59,7 +59,9 @@ async def check(body: CheckRequest, request: Request, services: ServicesDep) -> 
     if body.wants_rank_test:
         job = ("rank", body.robot, body.scene, tuple(sets), body.samples, body.seed)
         tests, (robot, scene) = await cancelled_on_disconnect(request, services.executions.run(job))
-    encoded = await services.work.run(
-        lambda: encode_answer(check_wire(sets, tests, robot, scene), settings)
-    )
+
+    def encode() -> bytes:
+        return sized_answer(write_json(check_answer(sets, tests, robot, scene)), settings)
+
+    encoded = await services.work.run(encode)
     return Response(encoded, media_type="application/json")

@@ -143,5 +143,5 @@ async def reload(
     """
     check_token(services.settings, credentials.credentials if credentials else None)
     previous, current = await run_in_threadpool(services.state.reload, "api")
-    answer = ReloadOut.of(previous, current).model_dump()
+    answer = ReloadOut.of(previous, current).model_dump(exclude_defaults=True)
     return Response(encode(answer), media_type="application/json")

@@ -7,7 +7,7 @@ from symbolink.core import SymbolinkError
 
 from ..answers import TranslationOut
 from ..models import TranslateRequest, problem_responses
-from ..pipeline import encode_answer, translate
+from ..pipeline import sized_answer, translate
 from ..services import ServicesDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
@@ -39,9 +39,8 @@ async def translate_plan(body: TranslateRequest, request: Request, services: Ser
 
     def work() -> tuple[bytes, int]:
         translation = translate(body, kb, settings)
-        return encode_answer(TranslationOut.wire_of(translation), settings), len(
-            translation.ignored
-        )
+        answer = sized_answer(TranslationOut.wire_bytes(translation), settings)
+        return answer, len(translation.ignored)
 
     try:
         answer, ignored = await services.work.run(work)
