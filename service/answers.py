@@ -2,10 +2,10 @@
 
 The wire format (docs/wire-format.md) is defined here once. Each model is validated from the
 attributes of its core type (``from_attributes``; where the JSON's shape differs from the
-type's, a ``before`` validator on the model is the one mapping of that type), dumped with
-``model_dump()`` and written by :func:`symbolink.service.pipeline.encode`, whose JSON spelling
-of numbers is Python's (``1e-05``; pydantic's own JSON writer spells it ``0.00001``). The routes
-declare these models as ``response_model``, so the OpenAPI schema is the schema of the bytes.
+type's, a ``before`` validator on the model is the one mapping of that type) and written by
+:func:`write_json` (pydantic-core, with Python's spelling of numbers kept); :meth:`Out.wire_of`
+gives the same as JSON-able data (the CLI's ``--json``). The routes declare these models as
+``response_model``, so the OpenAPI schema is the schema of the bytes.
 
 A member that has a default is left out of the answer when it has that value (``priority`` 0,
 a position rule's ``kind``, a source without a name or line, ...): :meth:`Out.wire_of` dumps
