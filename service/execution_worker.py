@@ -20,6 +20,7 @@ import contextlib
 from multiprocessing.connection import Connection
 from typing import Any
 
+from .report_answers import ExecutionReportOut  # at start-up, not in a job's wall time
 from .runtime import Runtime
 from .settings import Settings
 
@@ -74,7 +75,6 @@ def _execute(
     from symbolink.controller import ExecutionOptions, execute
 
     from .pipeline import encode
-    from .report_answers import ExecutionReportOut
 
     robot = runtime.robot(robot_name)
     world = runtime.scene(scene)
