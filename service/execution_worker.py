@@ -20,6 +20,7 @@ import contextlib
 from multiprocessing.connection import Connection
 from typing import Any
 
+from .report_answers import ExecutionReportOut  # at start-up, not in a job's wall time
 from .runtime import Runtime
 from .settings import Settings
 
@@ -82,7 +83,7 @@ def _execute(
         conn.send(("progress", index + 1, report.name, report.reached, report.time))
 
     whole = execute(steps, robot, world, ExecutionOptions(**options), on_step=progress)
-    return ("done", encode(whole.to_wire()), whole.reached)
+    return ("done", encode(ExecutionReportOut.wire_of(whole)), whole.reached)
 
 
 def _rank(
