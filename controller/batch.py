@@ -98,7 +98,7 @@ class ChainBatch:
         select_index = []
         for c, task in enumerate(tasks):
             spec = task.spec
-            tolerance = np.where(spec.angular, task.angular_tolerance, task.linear_tolerance)
+            tolerance = task.completion_tolerance
             for i in range(6):
                 importance = float(task.importance[i])
                 if importance == 0.0:

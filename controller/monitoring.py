@@ -108,7 +108,9 @@ class _Watch:
         angular = angular_mask(constraint.linkage)
         important = constraint.weights > 0
         self.spec = range_spec(constraint.positions[:, 0], constraint.positions[:, 1], 0.0, angular)
-        self.tolerance = np.where(angular, angular_tolerance, linear_tolerance)
+        tolerance = np.where(angular, angular_tolerance, linear_tolerance)
+        precisions = constraint.completion_precisions
+        self.tolerance = np.where(np.isnan(precisions), tolerance, precisions)
         self.important = important
         bounded = np.isfinite(constraint.forces).any(axis=1) & important
         self.force_axes = bounded

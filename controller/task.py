@@ -170,7 +170,11 @@ class ChainTask:
     angular_tolerance: float = ANGULAR_TOLERANCE
     force_tolerance: float = FORCE_TOLERANCE
     force_margin: float = FORCE_MARGIN
+    #: (6,) per-axis completion precisions [m]/[rad] that replace the linear/angular
+    #: tolerance where stated (NaN or None: not stated), see :attr:`completion_tolerance`
+    precisions: np.ndarray | None = None
     # precomputed for the control loop
+    completion_tolerance: np.ndarray = field(init=False, repr=False)
     _satisfied_lo: np.ndarray = field(init=False, repr=False)
     _satisfied_hi: np.ndarray = field(init=False, repr=False)
     _unimportant: np.ndarray = field(init=False, repr=False)
@@ -182,6 +186,9 @@ class ChainTask:
     def __post_init__(self) -> None:
         spec = self.spec
         tolerance = np.where(spec.angular, self.angular_tolerance, self.linear_tolerance)
+        if self.precisions is not None:
+            tolerance = np.where(np.isnan(self.precisions), tolerance, self.precisions)
+        object.__setattr__(self, "completion_tolerance", tolerance)
         bounded = np.isfinite(self.force_lo) | np.isfinite(self.force_hi)
         ignored = ~bounded | (self.gain_force <= 0) | (self.importance <= 0)
         object.__setattr__(self, "_satisfied_lo", spec.lo - tolerance)
@@ -210,7 +217,9 @@ class ChainTask:
 
         ``gain_force`` K_F (Eq. 3) defaults to 0 (force ranges ignored); ``force_margin`` m_F
         [N]/[N m] is how far inside its force range Eq. 3 aims; tolerances are those of the
-        completion test ([m], [rad], and [N] or [N m]).
+        completion test ([m], [rad], and [N] or [N m]). Where the constraint states a
+        ``control_gains`` or ``completion_precisions`` value for an axis (its rules' ontology
+        values), it replaces ``gain`` or the tolerance on that axis.
         """
         if not isinstance(constraint, LinkageConstraint):
             raise ControllerInputError(
@@ -224,6 +233,8 @@ class ChainTask:
         margin = np.where(angular, margin_angular, margin_linear)
         spec = range_spec(constraint.positions[:, 0], constraint.positions[:, 1], margin, angular)
         gain = as_vector("gain", gain, 6)
+        stated_gains = constraint.control_gains
+        gain = np.where(np.isnan(stated_gains), gain, stated_gains)
         gain_force = as_vector("gain_force", gain_force, 6)
         if (gain < 0).any() or not np.isfinite(gain).all():
             raise ControllerInputError(f"gain must be finite and >= 0 [1/s], got {gain.tolist()}")
@@ -249,6 +260,7 @@ class ChainTask:
             angular_tolerance=float(angular_tolerance),
             force_tolerance=float(force_tolerance),
             force_margin=float(force_margin),
+            precisions=np.array(constraint.completion_precisions),
         )
 
     @property

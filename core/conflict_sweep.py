@@ -108,7 +108,8 @@ def _conflict(
 def merge_all(members: Sequence[LinkageConstraint]) -> LinkageConstraint:
     """One constraint for a conflict-free group: per axis the intersection of the ranges of the
     members that weight it (a free axis keeps the last member's ranges), weights OR-ed, sources
-    concatenated, the highest priority. Equals folding :meth:`LinkageConstraint.merged_with`
+    concatenated, the highest priority, the smallest completion precision and the largest
+    control gain. Equals folding :meth:`LinkageConstraint.merged_with`
     over the group, in O(n) instead of O(n²) source copies."""
     first = members[0]
     if len(members) == 1:
@@ -132,4 +133,7 @@ def merge_all(members: Sequence[LinkageConstraint]) -> LinkageConstraint:
         weights.any(axis=0).astype(float),
         tuple(s for m in members for s in m.sources),
         min(m.priority for m in members),
+        # the stricter completion precision and the faster gain per axis (NaN: not stated)
+        np.fmin.reduce([m.completion_precisions for m in members]),
+        np.fmax.reduce([m.control_gains for m in members]),
     )

@@ -40,6 +40,11 @@ class AxisRule:
     """One compiled 4-tuple ``(axis, relation, offset, tolerance)`` with its numbers evaluated.
 
     ``offset`` and ``tolerance`` are in the axis' unit ([m] or [rad]; [N] for force rules).
+    ``completion_precision`` (axis unit, >= 0) is how far outside its range the axis may be
+    and still count as reached in the step's completion test (the ontology's
+    ``completionPrecision``; None = the controller's default) — not the range ``tolerance``,
+    which widens the range itself. ``control_gain`` K_p [1/s] > 0 is Eq. 2a's gain on the
+    rule's axis (the ontology's ``controlGain``; None = the controller's default).
     """
 
     axis: str
@@ -47,6 +52,8 @@ class AxisRule:
     offset: float
     tolerance: float
     kind: RuleKind = RuleKind.POSITION
+    completion_precision: float | None = None
+    control_gain: float | None = None
 
     def to_wire(self) -> dict[str, object]:
         wire: dict[str, object] = {
@@ -57,6 +64,10 @@ class AxisRule:
         }
         if self.kind is not RuleKind.POSITION:
             wire["kind"] = self.kind.value
+        if self.completion_precision is not None:
+            wire["completion_precision"] = wire_number(self.completion_precision)
+        if self.control_gain is not None:
+            wire["control_gain"] = wire_number(self.control_gain)
         return wire
 
 
@@ -113,6 +124,27 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     return array
 
 
+def _per_axis(name: str, values: object, *, positive: bool) -> np.ndarray:
+    """Six optional numbers (NaN or None = the controller's default) as a read-only array;
+    stated values must be finite and >= 0 (> 0 when ``positive``)."""
+    if values is None:
+        return _frozen(np.full(6, np.nan))
+    try:
+        array = np.array([np.nan if v is None else v for v in values], dtype=float)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise ConstraintError(f"{name} must be six numbers or nulls, got {values!r}") from None
+    stated = array[~np.isnan(array)]
+    if array.shape != (6,) or not np.isfinite(stated).all() or (stated < 0).any():
+        raise ConstraintError(f"{name} must be six finite numbers >= 0 or nulls, got {values!r}")
+    if positive and (stated == 0).any():
+        raise ConstraintError(f"{name} must be > 0 where stated, got {values!r}")
+    return _frozen(array)
+
+
+def _wire_optional(values: np.ndarray) -> list[float | None]:
+    return [None if np.isnan(v) else wire_number(float(v)) for v in values]
+
+
 @dataclass(frozen=True, eq=False)
 class LinkageConstraint:
     """Eq. 1 of the paper on one tool/object chain: ``(positions, forces, weights)``.
@@ -121,6 +153,11 @@ class LinkageConstraint:
     * ``forces``: shape (6, 2), ``[lo, hi]`` per axis in [N] (linear) or [N m] (angular).
     * ``weights``: shape (6,), 1 where the axis matters now, 0 where it is free.
     * ``priority``: hierarchy level, 0 = highest.
+    * ``completion_precisions``: shape (6,), per axis how far outside its position range the
+      axis may be and still count as reached ([m] or [rad], from the rules'
+      ``completion_precision``); NaN = the controller's default completion tolerance.
+    * ``control_gains``: shape (6,), per axis K_p [1/s] of Eq. 2a (from the rules'
+      ``control_gain``); NaN = the controller's default gain.
 
     Axis order is ``linkage.axes``. Arrays are read-only.
     """
@@ -133,6 +170,8 @@ class LinkageConstraint:
     weights: np.ndarray
     sources: tuple[ConstraintSource, ...] = ()
     priority: int = 0
+    completion_precisions: np.ndarray | None = None
+    control_gains: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         positions = _frozen(self.positions)
@@ -150,6 +189,14 @@ class LinkageConstraint:
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "forces", forces)
         object.__setattr__(self, "weights", weights)
+        object.__setattr__(
+            self,
+            "completion_precisions",
+            _per_axis("completion_precisions", self.completion_precisions, positive=False),
+        )
+        object.__setattr__(
+            self, "control_gains", _per_axis("control_gains", self.control_gains, positive=True)
+        )
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -260,6 +307,9 @@ class LinkageConstraint:
                 positions[i] = self.positions[i]
                 forces[i] = self.forces[i]
         weights = np.maximum(self.weights, other.weights)
+        # the stricter completion precision and the faster gain of the two (NaN: not stated)
+        precisions = np.fmin(self.completion_precisions, other.completion_precisions)
+        gains = np.fmax(self.control_gains, other.control_gains)
         return LinkageConstraint(
             self.linkage,
             self.tool,
@@ -269,6 +319,8 @@ class LinkageConstraint:
             weights,
             self.sources + other.sources,
             min(self.priority, other.priority),
+            precisions,
+            gains,
         )
 
     def to_wire(self) -> dict[str, object]:
@@ -285,6 +337,10 @@ class LinkageConstraint:
         }
         if self.priority:
             wire["priority"] = self.priority
+        if not np.isnan(self.completion_precisions).all():
+            wire["completion_precisions"] = _wire_optional(self.completion_precisions)
+        if not np.isnan(self.control_gains).all():
+            wire["control_gains"] = _wire_optional(self.control_gains)
         return wire
 
     def __repr__(self) -> str:

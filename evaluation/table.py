@@ -31,7 +31,9 @@ def format_table(evaluation: Evaluation) -> str:
     ]
     for label, counts in rows:
         lines.append(
-            f"{label:<26}" + "".join(f"{counts[s]:>10}" for s in steps) + f"{counts['total']:>10}"
+            f"{label:<26}"
+            + "".join(f"{counts.get(s, '-'):>10}" for s in steps)  # the paper has 4 steps
+            + f"{counts['total']:>10}"
         )
     lines.append("Wilson 95 % intervals of the success rate [%]:")
     runs = [(f"constraint-based ({m})", m) for m in modes] + [("pose-based", "pose")]

@@ -402,6 +402,7 @@ class _Compiler:
             raise self.fail(
                 f"{where} has referenceCondition {condition!r}; valid: 'supported', 'free'"
             )
+        precision, gain = self.rule_control(rule, where, kind)
         offset_value = None
         if expression.is_constant:
             try:
@@ -420,7 +421,27 @@ class _Compiler:
             completed_from=completed_from,
             iri=rule.iri,
             condition=None if condition is None else str(condition).strip(),
+            completion_precision=precision,
+            control_gain=gain,
         )
+
+    def rule_control(
+        self, rule: Any, where: str, kind: RuleKind
+    ) -> tuple[float | None, float | None]:
+        """The rule's optional ``completionPrecision`` (>= 0, axis unit) and ``controlGain``
+        (> 0, [1/s]); both only on position rules."""
+        precision = self.number(rule, "completionPrecision", unit="axis unit")
+        gain = self.number(rule, "controlGain", unit="1/s")
+        if kind is RuleKind.FORCE and (precision is not None or gain is not None):
+            raise self.fail(
+                f"{where} is a ForceRule; completionPrecision and controlGain apply to "
+                "position rules only"
+            )
+        if precision is not None and precision < 0:
+            raise self.fail(f"{where} has completionPrecision {precision}; it must be >= 0")
+        if gain is not None and gain <= 0:
+            raise self.fail(f"{where} has controlGain {gain} [1/s]; it must be > 0")
+        return precision, gain
 
     def rule_axis(self, rule: Any, where: str, axes: dict[str, AxisInfo]) -> tuple[str, str | None]:
         """The rule's axis: stated by ``onAxis``, or completed from ``onAxis some C``."""

@@ -17,7 +17,7 @@ from symbolink.core import Linkage, Mode, Relation, RuleKind, UnknownNameError
 from .names import class_type_name, normalize_name, normalize_phrase
 
 #: Bumped whenever the compiled snapshot's content or types change (invalidates the cache).
-COMPILER_VERSION = "symbolink-kb-4"
+COMPILER_VERSION = "symbolink-kb-5"
 
 
 def _readonly(mapping: Mapping) -> types.MappingProxyType:
@@ -93,6 +93,13 @@ class RuleTemplate:
     #: ``'supported'``: only when the second object rests on a support; ``'free'``: only when
     #: it does not; None: always (the ontology's ``referenceCondition``).
     condition: str | None = None
+    #: [m]/[rad] how far outside its range the axis may be and still count as reached (the
+    #: ontology's ``completionPrecision``, not the range ``tolerance``); None = the
+    #: controller's default completion tolerance.
+    completion_precision: float | None = None
+    #: K_p [1/s] of Eq. 2a on the rule's axis (the ontology's ``controlGain``); None = the
+    #: controller's default gain.
+    control_gain: float | None = None
 
     def applies_to(self, reference: ObjectInfo) -> bool:
         """Whether this rule holds for ``reference`` as the second object."""

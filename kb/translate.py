@@ -15,7 +15,9 @@ position rule bounds it. Every axis a rule names gets weight 1; the rest are fre
 
 A tool with an acting part (``actsWith``: spatula → spatula.blade) is sized by that part. A rule
 with a ``referenceCondition`` applies only when the second object is (``supported``) or is not
-(``free``) resting on a support, as the reasoner classified it from ``on``.
+(``free``) resting on a support, as the reasoner classified it from ``on``. A rule's
+``completion_precision`` and ``control_gain`` go to its axis (the smallest precision and the
+largest gain where several rules state one on the same axis).
 """
 
 from __future__ import annotations
@@ -64,6 +66,8 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     positions = np.tile([-INF, INF], (6, 1))
     forces = np.tile([-INF, INF], (6, 1))
     weights = np.zeros(6)
+    precisions = np.full(6, np.nan)
+    gains = np.full(6, np.nan)
     compiled: list[AxisRule] = []
     for rule in action.rules:
         if not rule.applies_to(reference):
@@ -100,7 +104,21 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
         target[i] = (merged.lo, merged.hi)
         weights[i] = 1.0
-        compiled.append(AxisRule(axis, rule.relation, offset, rule.tolerance, rule.kind))
+        if rule.completion_precision is not None:
+            precisions[i] = np.fmin(precisions[i], rule.completion_precision)
+        if rule.control_gain is not None:
+            gains[i] = np.fmax(gains[i], rule.control_gain)
+        compiled.append(
+            AxisRule(
+                axis,
+                rule.relation,
+                offset,
+                rule.tolerance,
+                rule.kind,
+                rule.completion_precision,
+                rule.control_gain,
+            )
+        )
     return LinkageConstraint(
         linkage,
         tool.name,
@@ -110,6 +128,8 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
         weights,
         (ConstraintSource(constraint, tuple(compiled)),),
         constraint.priority,
+        precisions,
+        gains,
     )
 
 

@@ -42,6 +42,10 @@ RangeWire = Annotated[
     list[Bound], Field(min_length=2, max_length=2, description="[lo, hi]; null = unbounded")
 ]
 SixRanges = Annotated[list[RangeWire], Field(min_length=6, max_length=6)]
+#: Six optional numbers >= 0 (null: the controller's default), one per axis.
+SixOptional = Annotated[
+    list[Annotated[float, Field(ge=0)] | None], Field(min_length=6, max_length=6)
+]
 
 #: The linkage kinds, from the core enum (one place: a new kind needs no edit here).
 LinkageName = Literal[tuple(kind.value for kind in Linkage)]  # type: ignore[valid-type]
@@ -267,6 +271,12 @@ class RuleWire(_Strict):
     offset: float = Field(description="[m], [rad] or [N].")
     tolerance: float = Field(ge=0, description="[m], [rad] or [N].")
     kind: Literal["position", "force"] = "position"
+    completion_precision: float | None = Field(
+        default=None, ge=0, description="[m] or [rad]; null: the controller's default."
+    )
+    control_gain: float | None = Field(
+        default=None, gt=0, description="K_p [1/s] of Eq. 2a; null: the controller's default."
+    )
 
     def to_core(self) -> AxisRule:
         return AxisRule(
@@ -275,6 +285,8 @@ class RuleWire(_Strict):
             self.offset,
             self.tolerance,
             CoreRuleKind(self.kind),
+            self.completion_precision,
+            self.control_gain,
         )
 
 
@@ -313,6 +325,14 @@ class ChainWire(_Strict):
     weights: Annotated[list[Weight], Field(min_length=6, max_length=6)]
     priority: int = Field(default=0, ge=0, le=16)
     sources: list[SourceWire] = Field(default_factory=list, max_length=256)
+    completion_precisions: SixOptional | None = Field(
+        default=None,
+        description="Per axis, how far outside its range it counts as reached, [m] or [rad]; "
+        "null: the controller's default.",
+    )
+    control_gains: SixOptional | None = Field(
+        default=None, description="Per axis K_p [1/s] of Eq. 2a; null: the controller's default."
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> ChainWire:
@@ -336,6 +356,8 @@ class ChainWire(_Strict):
             list(self.weights),
             tuple(s.to_core() for s in self.sources),
             self.priority,
+            self.completion_precisions,
+            self.control_gains,
         )
 
 

@@ -150,6 +150,7 @@ def test_default_second_object_is_inferred_for_one_object_actions(kb):
     assert {n for n, d in defaults.items() if d == "world"} == {
         "lift",
         "flip",
+        "flip over",
         "horizontal",
         "turn",
     }
@@ -261,8 +262,8 @@ def test_snapshot_is_immutable(kb):
 
 def test_stats_count_the_knowledge(kb):
     stats = kb.stats()
-    assert stats["actions"] == 11
+    assert stats["actions"] == 14
     assert stats["phrases"] == len(kb.phrases) >= 30
-    assert stats["rules"] == 20
+    assert stats["rules"] == 28
     assert stats["objects"] == len(kb.objects) >= 10
     assert stats["force_actions"] == 1

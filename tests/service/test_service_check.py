@@ -237,3 +237,25 @@ def test_an_unknown_frame_in_the_scene_is_a_422(client):
     )
     problem = assert_problem(response, 422)
     assert "ladle" in problem["detail"]
+
+
+def test_completion_precisions_and_control_gains_go_through_and_merge(client):
+    """The per-axis fields the ontology's rules give (completionPrecision, controlGain) are
+    accepted on a chain and merged: the stricter precision, the faster gain."""
+    first = chain({1: [0.0, 0.05]}) | {
+        "completion_precisions": [None, 0.005, None, None, None, None],
+        "control_gains": [None, 12.0, None, None, None, None],
+    }
+    second = chain({1: [0.0, 0.1]}) | {"completion_precisions": [None, 0.002] + [None] * 4}
+    (merged,) = check(client, first, second)["steps"][0]["chains"]
+    assert merged["completion_precisions"] == [None, 0.002, None, None, None, None]
+    assert merged["control_gains"] == [None, 12.0, None, None, None, None]
+    plain = check(client, chain({1: [0.0, 0.05]}))["steps"][0]["chains"][0]
+    assert "completion_precisions" not in plain and "control_gains" not in plain
+
+
+def test_a_zero_control_gain_is_a_clear_error(client):
+    bad = chain({1: [0.0, 0.05]}) | {"control_gains": [None, 0.0, None, None, None, None]}
+    response = client.post("/v1/check", json={"steps": [{"name": "s", "chains": [bad]}]})
+    assert response.status_code in (400, 422), response.text
+    assert "control_gains" in response.text
