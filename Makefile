@@ -65,6 +65,8 @@ evaluate: $(STAMP)
 	$(BIN)/symbolink evaluate --jobs 0 --scene paper --controller both --seeds 10
 
 ## Regenerate every figure in docs/figures/ and the evaluation results in docs/results/.
+PHYSICS_RUN = $(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper \
+	--controller dls --seeds 1 --trials 8 --physics
 figures: $(STAMP)
 	mkdir -p docs/figures docs/results
 	$(BIN)/symbolink figures docs/figures
@@ -73,6 +75,13 @@ figures: $(STAMP)
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 \
 		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
+	# the physics comparison of the paper's plan and the one written for physics (seed 0, 8 trials)
+	$(PHYSICS_RUN) --json docs/results/physics_paper_plan_seed0.json
+	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --json docs/results/physics_physical_plan_seed0.json
+	$(PHYSICS_RUN) --no-collisions --json docs/results/physics_paper_plan_seed0_no_collisions.json
+	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --no-collisions \
+		--physics-plot docs/figures/physics_physical_plan_replay.png \
+		--json docs/results/physics_physical_plan_seed0_no_collisions.json
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

@@ -190,7 +190,8 @@ def run(args: argparse.Namespace) -> int:
             result,
             scene,
             f"MuJoCo replay at the nominal oven pose ({choice.name}, mount "
-            f"{choice.mount.name}): {steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
+            f"{choice.mount.name}{'' if config.collisions else ', collision avoidance off'}): "
+            f"{steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
         )
         print(f"physics plot: {args.physics_plot}")
     return EXIT_OK
