@@ -39,6 +39,25 @@ _PI = math.pi
 _INV_TWO_PI = 1.0 / TWO_PI
 
 
+def _axis_parameters(task: ChainTask, i: int) -> tuple:
+    """Axis ``i``'s Eq. 2a/2b terms as floats: lower, upper, inverse margin, point range,
+    wraps, wrap reference + π, gain, importance, and the completion interval's ends."""
+    spec = task.spec
+    tolerance = task.angular_tolerance if spec.angular[i] else task.linear_tolerance
+    return (
+        float(spec.lower[i]),
+        float(spec.upper[i]),
+        float(spec._inverse_margin[i]),
+        bool(spec._point[i]),
+        bool(spec._wrap_mask[i]),
+        float(spec._wrap_reference[i]) + _PI,
+        float(task.gain[i]),
+        float(task.importance[i]),
+        float(spec.lo[i] - tolerance),
+        float(spec.hi[i] + tolerance),
+    )
+
+
 class ChainBatch:
     """k chain tasks with fixed object frames, evaluated together (see the module docstring).
 
@@ -62,7 +81,22 @@ class ChainBatch:
         entries = {t.linkage: k.entries for t, k in zip(tasks, kernels, strict=True)}
         self._slots = np.array(slots, dtype=np.intp)
         self._single_slot = len(set(slots)) <= 1
-        # inverse object poses (object <- frame) and rotation blocks blockdiag(R_Oᵀ, R_Oᵀ)
+        self._set_object_frames(object_poses)
+        starts = self._set_term_layout(tasks, entries)
+        self._set_axes(tasks, entries, starts)
+        r = len(self._axes)
+        # the last evaluation
+        self._terms: list[float] = []
+        self._relative_jacobian = np.zeros((6 * k, nq))
+        self.weights: list[float] = []
+        self.complete = True
+        #: the weighted rows ``W J`` (r, nq) and targets ``W ẏ`` (r,) of the important axes
+        self.rows = np.zeros((r, nq))
+        self.targets = np.zeros(r)
+
+    def _set_object_frames(self, object_poses: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
+        """Inverse object poses (object <- frame) and rotation blocks blockdiag(R_Oᵀ, R_Oᵀ)."""
+        k = self.size
         self._inverse = np.zeros((k, 4, 4))
         block = np.zeros((k, 6, 6))
         for c, (rotation, position) in enumerate(object_poses):
@@ -76,7 +110,12 @@ class ChainBatch:
         self._block = block
         self._block_rows = block.reshape(6 * k, 6)
 
-        # where each chain's terms (six values, then Jacobian entries) start in the cycle's list
+    def _set_term_layout(
+        self, tasks: Sequence[ChainTask], entries: dict[object, tuple[int, ...]]
+    ) -> list[int]:
+        """Where each chain's terms (six values, then Jacobian entries) start in the cycle's
+        list of terms; also the index maps that write values and ``L`` entries from it."""
+        k = self.size
         starts, start = [], 0
         for task in tasks:
             starts.append(start)
@@ -91,34 +130,23 @@ class ChainBatch:
         )
         self._linkage = np.zeros((k, 6, 6))
         self._linkage_flat = self._linkage.reshape(-1)
+        return starts
 
-        # Eq. 2a/2b parameters of the important axes, as plain floats, and their rows of W L
+    def _set_axes(
+        self,
+        tasks: Sequence[ChainTask],
+        entries: dict[object, tuple[int, ...]],
+        starts: list[int],
+    ) -> None:
+        """Eq. 2a/2b parameters of the important axes, as plain floats, and their rows of W L."""
+        k = self.size
         axes = []
         sources = []  # (term position, important axis) per entry of the weighted rows
         select_index = []
         for c, task in enumerate(tasks):
-            spec = task.spec
-            tolerance = np.where(spec.angular, task.angular_tolerance, task.linear_tolerance)
-            for i in range(6):
-                importance = float(task.importance[i])
-                if importance == 0.0:
-                    continue
+            for i in np.flatnonzero(task.importance).tolist():
                 axis = len(axes)
-                axes.append(
-                    (
-                        starts[c] + i,
-                        float(spec.lower[i]),
-                        float(spec.upper[i]),
-                        float(spec._inverse_margin[i]),
-                        bool(spec._point[i]),
-                        bool(spec._wrap_mask[i]),
-                        float(spec._wrap_reference[i]) + _PI,
-                        float(task.gain[i]),
-                        importance,
-                        float(spec.lo[i] - tolerance[i]),
-                        float(spec.hi[i] + tolerance[i]),
-                    )
-                )
+                axes.append((starts[c] + i, *_axis_parameters(task, i)))
                 for e, flat in enumerate(entries[task.linkage]):
                     if flat // 6 == i:
                         sources.append((starts[c] + 6 + e, axis))
@@ -141,19 +169,9 @@ class ChainBatch:
         self._importance = np.array([t.importance[i] for t, i in important])
         self._satisfied_lo = np.array([a[9] for a in axes])
         self._satisfied_hi = np.array([a[10] for a in axes])
-        r = len(axes)
-        self._select = np.zeros((r, 6 * k))
+        self._select = np.zeros((len(axes), 6 * k))
         self._select_flat = self._select.reshape(-1)
         self._select_index = np.array(select_index, dtype=np.intp)
-
-        # the last evaluation
-        self._terms: list[float] = []
-        self._relative_jacobian = np.zeros((6 * k, nq))
-        self.weights: list[float] = []
-        self.complete = True
-        #: the weighted rows ``W J`` (r, nq) and targets ``W ẏ`` (r,) of the important axes
-        self.rows = np.zeros((r, nq))
-        self.targets = np.zeros(r)
 
     def evaluate(
         self, tool_poses: Sequence[np.ndarray], tool_jacobians: Sequence[np.ndarray]
@@ -173,7 +191,26 @@ class ChainBatch:
             terms += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
         self._terms = terms
 
-        # Eq. 2a (velocity), Eq. 2b (weight) and the completion test, important axes only
+        weights, targets, self.complete = self._range_terms(terms)
+        self.weights = weights
+
+        # J_rel of every chain, then A = (W L) J_rel and b = W ẏ
+        if self._single_slot:
+            relative_jacobian = self._block_rows @ tool_jacobians[0]
+        else:
+            stacked = np.array(tool_jacobians)[self._slots]
+            relative_jacobian = np.matmul(self._block, stacked).reshape(6 * self.size, self.nq)
+        self._relative_jacobian = relative_jacobian
+        if weights:
+            self._select_flat[self._select_index] = [
+                terms[term] * weights[axis] for term, axis in self._sources
+            ]
+            self.rows = self._select @ relative_jacobian
+            self.targets = np.array(targets)
+
+    def _range_terms(self, terms: list[float]) -> tuple[list[float], list[float], bool]:
+        """Eq. 2a (velocity), Eq. 2b (weight) and the completion test of the important axes
+        at the cycle's ``terms``: weights, weighted targets ``W ẏ`` and whether all held."""
         weights: list[float] = []
         targets: list[float] = []
         complete = True
@@ -200,22 +237,7 @@ class ChainBatch:
             weight *= importance
             weights.append(weight)
             targets.append(weight * (velocity * importance))
-        self.weights = weights
-        self.complete = complete
-
-        # J_rel of every chain, then A = (W L) J_rel and b = W ẏ
-        if self._single_slot:
-            relative_jacobian = self._block_rows @ tool_jacobians[0]
-        else:
-            stacked = np.array(tool_jacobians)[self._slots]
-            relative_jacobian = np.matmul(self._block, stacked).reshape(6 * self.size, self.nq)
-        self._relative_jacobian = relative_jacobian
-        if weights:
-            self._select_flat[self._select_index] = [
-                terms[term] * weights[axis] for term, axis in self._sources
-            ]
-            self.rows = self._select @ relative_jacobian
-            self.targets = np.array(targets)
+        return weights, targets, complete
 
     def fill_values(self, values: np.ndarray) -> None:
         """Write the last evaluation's values (6k,) [m]/[rad] into ``values``."""

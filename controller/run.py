@@ -318,7 +318,7 @@ class _MonitorAdapter:
             if force is not None
         }
         if self._extra:
-            model, data = controller._model, controller._data
+            model, data = controller.model, controller.data
             for key, (fid, (rotation, position)) in self._extra.items():
                 pin.updateFramePlacement(model, data, fid)  # joints are placed by the cycle
                 placement = data.oMf[fid]

@@ -171,6 +171,21 @@ def _projector(gram: np.ndarray, damping: float) -> np.ndarray:
     return (vectors * _keep(eigenvalues, damping)) @ vectors.T
 
 
+def _checked_solve_inputs(
+    nq: int, secondary: np.ndarray | None, damping: float
+) -> np.ndarray | None:
+    """:func:`solve`'s ``secondary`` as a finite float vector (nq,), or a clear error."""
+    if not isinstance(nq, int | np.integer) or nq <= 0:
+        raise ControllerInputError(f"nq must be a positive integer, got {nq!r}")
+    if not (damping >= 0 and math.isfinite(damping)):
+        raise ControllerInputError(f"damping must be finite and >= 0, got {damping!r}")
+    if secondary is not None:
+        secondary = as_vector("secondary", secondary, nq)
+        if not math.isfinite(float(secondary.sum())):
+            raise ControllerInputError("secondary must be finite")
+    return secondary
+
+
 def solve(
     levels: Sequence[TaskLevel],
     nq: int,
@@ -182,14 +197,7 @@ def solve(
     ``secondary`` (nq,) [rad/s] — typically :func:`joint_limit_velocity` — is projected into
     the null space of all weighted task rows. ``damping`` λ >= 0 (in the task rows' units).
     """
-    if not isinstance(nq, int | np.integer) or nq <= 0:
-        raise ControllerInputError(f"nq must be a positive integer, got {nq!r}")
-    if not (damping >= 0 and math.isfinite(damping)):
-        raise ControllerInputError(f"damping must be finite and >= 0, got {damping!r}")
-    if secondary is not None:
-        secondary = as_vector("secondary", secondary, nq)
-        if not math.isfinite(float(secondary.sum())):
-            raise ControllerInputError("secondary must be finite")
+    secondary = _checked_solve_inputs(nq, secondary, damping)
     qdot: np.ndarray | None = None  # None = nothing weighted yet (q̇ = 0, P = I)
     gram = projector = None
     last = len(levels) - 1
@@ -297,50 +305,3 @@ def solve_rows(
     qdot = coordinates @ rotated
     qdot += secondary
     return qdot
-
-
-def scale_to_velocity_limits(qdot: np.ndarray, v_max: np.ndarray | float) -> np.ndarray:
-    """``qdot`` [rad/s] scaled as a whole so that no ``|q̇_i|`` exceeds ``v_max_i`` (> 0).
-
-    The direction is kept; a ``qdot`` already within the limits is returned unchanged (a copy).
-    """
-    qdot = as_vector("qdot", qdot)
-    v_max = as_vector("v_max", v_max, qdot.shape[0])
-    if not qdot.size:
-        return qdot.copy()
-    if not v_max.min() > 0:
-        raise ControllerInputError(f"v_max must be > 0 [rad/s], got {v_max.tolist()}")
-    ratio = float((np.abs(qdot) / v_max).max())
-    if not math.isfinite(ratio):
-        raise ControllerInputError(f"qdot must be finite, got {qdot.tolist()}")
-    return qdot / ratio if ratio > 1.0 else qdot.copy()
-
-
-def clamp_to_position_limits(
-    q: np.ndarray,
-    qdot: np.ndarray,
-    q_lower: np.ndarray,
-    q_upper: np.ndarray,
-    dt: float,
-) -> np.ndarray:
-    """``qdot`` [rad/s] clipped per joint so that ``q + q̇ dt`` stays in ``[q_lower, q_upper]``.
-
-    A joint never crosses a limit: it may reach it exactly, and a joint already outside may only
-    move back towards the range (its outward velocity is set to 0). ``dt`` [s] > 0. Joints away
-    from their limits keep their velocity (so the task direction changes only when a limit is
-    about to be hit).
-    """
-    q = as_vector("q", q)
-    nq = q.shape[0]
-    qdot = as_vector("qdot", qdot, nq)
-    q_lower = as_vector("q_lower", q_lower, nq)
-    q_upper = as_vector("q_upper", q_upper, nq)
-    if not (dt > 0 and math.isfinite(dt)):
-        raise ControllerInputError(f"dt must be finite and > 0 [s], got {dt!r}")
-    if not math.isfinite(float(q.sum()) + float(qdot.sum())):
-        raise ControllerInputError("q and qdot must be finite")
-    if (q_lower > q_upper).any():
-        raise ControllerInputError("q_lower must be <= q_upper on every joint")
-    lowest = np.minimum((q_lower - q) / dt, 0.0)
-    highest = np.maximum((q_upper - q) / dt, 0.0)
-    return np.minimum(np.maximum(qdot, lowest), highest)

@@ -5,21 +5,12 @@ and evaluated at every control step::
 
     task = ChainTask.from_constraint(chain, gain=4.0)
     R_O_T, p_O_T = relative_pose(R_W_O, p_W_O, R_W_T, p_W_T)
-    J_rel = relative_jacobian(R_W_O, p_W_O, J_O, p_W_T, J_T)      # (6, nq), see below
+    J_rel = relative_jacobian(R_W_O, p_W_O, J_O, p_W_T, J_T)      # (6, nq), .relative_motion
     state = task.evaluate(R_O_T, p_O_T, J_rel, measured_force=phi)  # phi: see force section
     level = state.level                                            # a solver.TaskLevel
 
-``relative_jacobian`` (the ``relative_jacobian`` argument of :meth:`ChainTask.evaluate`) maps
-the joint velocity q̇ to the **twist of the tool frame T relative to the object frame O,
-expressed in O**: ``[v; ω] = J_rel q̇`` with ``v = d/dt p_O_T`` [m/s] (the velocity of T's
-origin seen from O, in O's axes) and ``ω`` [rad/s] the angular velocity of T relative to O in
-O's axes (``Ṙ_O_T = [ω]× R_O_T``). From Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobians
-``J_T``, ``J_O`` (6, nq; rows ``[linear; angular]``, linear = velocity of the frame's origin)::
-
-    J_rel = blockdiag(R_W_Oᵀ, R_W_Oᵀ) · [ J_T,lin − J_O,lin + [p_W_T − p_W_O]× J_O,ang ;
-                                           J_T,ang − J_O,ang ]
-
-(:func:`relative_jacobian` computes exactly this; ``J_O = None`` for a static object.)
+``relative_jacobian`` (:mod:`.relative_motion`) maps q̇ to the twist of the tool frame T
+relative to the object frame O, expressed in O.
 
 Force (Eq. 3)
     On an axis with a bounded force range the controller offsets the position:
@@ -282,35 +273,9 @@ class ChainTask:
         satisfied = (measured >= self._satisfied_lo) & (measured <= self._satisfied_hi)
         offset = np.zeros(6)
         if self._force_active:
-            if measured_force is None:
-                force = offset.copy()
-            else:
-                force = as_vector("measured_force", measured_force, 6)
-                if not np.isfinite(force).all():
-                    raise ControllerInputError("measured_force must be finite")
-            raw = _force_offset(
-                force, self._force_target_lo, self._force_target_hi, self.gain_force
+            velocity, weights, satisfied, offset = self._force_terms(
+                measured, velocity, weights, satisfied, measured_force
             )
-            # Eq. 3 rules the force axes while they are inside their allowed position range
-            # (not only the dead zone): the offset, clipped to the range, replaces Eq. 2a there
-            lo, hi = spec.lo, spec.hi
-            inside = (measured >= lo) & (measured <= hi) & ~self._force_ignored
-            if inside.any():
-                offset = np.where(
-                    inside, np.minimum(np.maximum(measured + raw, lo), hi) - measured, 0.0
-                )
-                velocity = np.where(inside, self.gain * offset, velocity)
-                margin = spec.margin
-                ramp = np.where(
-                    margin > 0,
-                    np.abs(offset) / np.where(margin > 0, margin, 1.0),
-                    (offset != 0).astype(float),
-                )
-                weights = np.maximum(weights, np.minimum(ramp, 1.0))
-            force_ok = (force >= self.force_lo - self.force_tolerance) & (
-                force <= self.force_hi + self.force_tolerance
-            )
-            satisfied &= force_ok | self._force_ignored
         return ChainState(
             values=values,
             jacobian=linkage_jac @ relative_jacobian,
@@ -320,44 +285,42 @@ class ChainTask:
             offset=offset,
         )
 
-
-def relative_pose(
-    rotation_world_object: np.ndarray,
-    position_world_object: np.ndarray,
-    rotation_world_tool: np.ndarray,
-    position_world_tool: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(R_O_T, p_O_T)`` from the world poses of O and T (rotations (3, 3), positions [m])."""
-    r_wo = as_matrix("rotation_world_object", rotation_world_object, (3, 3))
-    r_wt = as_matrix("rotation_world_tool", rotation_world_tool, (3, 3))
-    p_wo = as_vector("position_world_object", position_world_object, 3)
-    p_wt = as_vector("position_world_tool", position_world_tool, 3)
-    return r_wo.T @ r_wt, r_wo.T @ (p_wt - p_wo)
-
-
-def relative_jacobian(
-    rotation_world_object: np.ndarray,
-    position_world_object: np.ndarray,
-    jacobian_object: np.ndarray | None,
-    position_world_tool: np.ndarray,
-    jacobian_tool: np.ndarray,
-) -> np.ndarray:
-    """The Jacobian (6, nq) of T's twist relative to O, expressed in O (module docstring).
-
-    ``jacobian_tool`` and ``jacobian_object`` are ``LOCAL_WORLD_ALIGNED`` frame Jacobians
-    (rows ``[linear [m/rad]; angular [rad/rad]]``, as ``pin.getFrameJacobian`` returns them);
-    ``jacobian_object=None`` for an object that does not move with q. Positions in [m].
-    """
-    r_wo = as_matrix("rotation_world_object", rotation_world_object, (3, 3))
-    p_wo = as_vector("position_world_object", position_world_object, 3)
-    p_wt = as_vector("position_world_tool", position_world_tool, 3)
-    j_t = as_matrix("jacobian_tool", jacobian_tool, (6, None))
-    linear = j_t[:3].copy()
-    angular = j_t[3:].copy()
-    if jacobian_object is not None:
-        j_o = as_matrix("jacobian_object", jacobian_object, (6, j_t.shape[1]))
-        rx, ry, rz = p_wt - p_wo
-        skew = np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
-        linear -= j_o[:3] - skew @ j_o[3:]
-        angular -= j_o[3:]
-    return np.vstack((r_wo.T @ linear, r_wo.T @ angular))
+    def _force_terms(
+        self,
+        measured: np.ndarray,
+        velocity: np.ndarray,
+        weights: np.ndarray,
+        satisfied: np.ndarray,
+        measured_force: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. 3 on the force axes: ``(velocity, weights, satisfied, offset)`` with the force
+        offset applied where y is inside its allowed range, and the force completion test."""
+        offset = np.zeros(6)
+        if measured_force is None:
+            force = offset.copy()
+        else:
+            force = as_vector("measured_force", measured_force, 6)
+            if not np.isfinite(force).all():
+                raise ControllerInputError("measured_force must be finite")
+        raw = _force_offset(force, self._force_target_lo, self._force_target_hi, self.gain_force)
+        # Eq. 3 rules the force axes while they are inside their allowed position range
+        # (not only the dead zone): the offset, clipped to the range, replaces Eq. 2a there
+        spec = self.spec
+        lo, hi = spec.lo, spec.hi
+        inside = (measured >= lo) & (measured <= hi) & ~self._force_ignored
+        if inside.any():
+            offset = np.where(
+                inside, np.minimum(np.maximum(measured + raw, lo), hi) - measured, 0.0
+            )
+            velocity = np.where(inside, self.gain * offset, velocity)
+            margin = spec.margin
+            ramp = np.where(
+                margin > 0,
+                np.abs(offset) / np.where(margin > 0, margin, 1.0),
+                (offset != 0).astype(float),
+            )
+            weights = np.maximum(weights, np.minimum(ramp, 1.0))
+        force_ok = (force >= self.force_lo - self.force_tolerance) & (
+            force <= self.force_hi + self.force_tolerance
+        )
+        return velocity, weights, satisfied & (force_ok | self._force_ignored), offset

@@ -101,8 +101,8 @@ def test_batched_cycle_equals_the_reference_cycle(name, dt, make_chain, robot, s
     fast = StepController(step, robot, scene, options)
     reference = StepController(step, robot, scene, options, fast=False)
     assert fast.fast and not reference.fast
-    assert fast._clamp_always == (dt == 0.1)
-    assert fast._batch._single_slot == (name != "two tools")
+    assert fast.cycle.clamp_always == (dt == 0.1)
+    assert fast.rows.batch._single_slot == (name != "two tools")
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     clamped = 0
     for q in _configurations(robot, rng, 60 if dt == 0.005 else 20):
@@ -211,9 +211,9 @@ def test_solve_rows_equals_solve():
 
 def test_the_fast_path_is_used_for_one_level_with_damping(make_pancake_steps, robot, scene):
     step = make_pancake_steps()[0]
-    assert not StepController(step, robot, scene)._general
+    assert not StepController(step, robot, scene).cycle.general
     undamped = StepController(step, robot, scene, ExecutionOptions(damping=0.0))
-    assert undamped._general  # the general solver handles λ = 0
+    assert undamped.cycle.general  # the general solver handles λ = 0
     q = np.array(scene.q_start)
     reference = StepController(step, robot, scene, ExecutionOptions(damping=0.0), fast=False)
     np.testing.assert_allclose(undamped.command(q), reference.command(q), atol=1e-9)

@@ -9,13 +9,12 @@ import pinocchio as pin
 import pytest
 from symbolink.controller.angles import ControllerInputError
 from symbolink.controller.linkage import linkage_jacobian, linkage_pose
+from symbolink.controller.relative_motion import relative_jacobian, relative_pose
 from symbolink.controller.solver import solve
 from symbolink.controller.task import (
     ChainTask,
     angular_mask,
     force_offset,
-    relative_jacobian,
-    relative_pose,
 )
 from symbolink.core import Linkage, LinkageConstraint
 

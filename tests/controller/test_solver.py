@@ -7,13 +7,12 @@ import math
 import numpy as np
 import pytest
 from symbolink.controller.angles import ControllerInputError
+from symbolink.controller.joint_limits import clamp_to_position_limits, scale_to_velocity_limits
 from symbolink.controller.solver import (
     BLOCK_RATIO,
     RELATIVE_DAMPING,
     RELATIVE_TAPER,
     TaskLevel,
-    clamp_to_position_limits,
-    scale_to_velocity_limits,
     solve,
     solve_rows,
     stack_levels,
