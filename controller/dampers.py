@@ -4,15 +4,24 @@ See :mod:`.collision` for the pairs and the damper's form. Distances are signed 
 penetration depth); the damper rows are ``G q̇ <= h`` with ``G`` (k, nq) [m/rad] and ``h`` (k,)
 [m/s], one row per pair closer than the influence distance.
 
-Which pairs are measured each cycle (a conservative broad phase): no point of the robot moves
+Which pairs are measured each cycle (a conservative broad phase): no point of a shape moves
 further than ``Σ_j L_j |Δq_j|`` when the joints move by ``Δq``, with ``L_j`` [m] a bound on
-the distance from joint j to any collision shape it carries (segment lengths + the shape's
-offset and bounding radius, configuration-independent). A pair measured at distance ``d`` is
-measured again only once twice the accumulated motion bound reaches ``d − d_i``; until then it
-cannot be inside that activation distance. Pairs inside d_i are measured every cycle, so every
-damper acts on a fresh distance and every penetration is seen; a pair farther away keeps its
-last measured value. Damper rows are set up for every pair within ``d_i + step_reach``, the
-largest approach possible in one cycle at the velocity limits (``2 Σ_j L_j v_max,j dt``).
+the distance from joint j to any point of that shape (0 for a joint that does not carry it;
+segment lengths + the shape's offset and bounding radius, configuration-independent). Two
+shapes therefore approach by at most ``Σ_j R_pj |Δq_j|`` with ``R_pj = L_j(a) + L_j(b)`` the
+pair's reach (a (pairs, nv) matrix, computed once). A pair measured at distance ``d`` is
+measured again only once its accumulated motion bound reaches ``d − d_a``, with
+``d_a = d_i + step_reach`` its activation distance (``step_reach`` = ``R_p · v_max dt``, the
+largest approach of that pair in one cycle at the velocity limits); until then it cannot be
+inside ``d_a``. Pairs inside ``d_a`` are measured every cycle, so every damper acts on a fresh
+distance and every penetration is seen; a pair farther away keeps its last measured value.
+Damper rows are set up for every pair within ``d_a``; given a command, only those the command
+could violate (its approach bound ``R_p |q̇|`` above the row's ``h``).
+
+The damper rows are computed from the joint Jacobians of ``computeJointJacobians`` (world =
+base frame) in one vectorised product: for a witness point ``p`` on a shape carried by joint
+``a``, ``nᵀ J_p = (nᵀ J_lin + (p × n)ᵀ J_ang) ⊙ m_a`` with ``m_a`` the mask of the joints that
+move joint ``a`` (its support).
 """
 
 from __future__ import annotations
@@ -42,15 +51,24 @@ class CollisionDampers:
         self.size = len(collisions.pairs)
         #: the signed distances [m] of the last :meth:`measure`, per pair
         self.distances = np.full(self.size, np.inf)
-        self._reach = _reach(model, collisions.geometry)
-        #: [m] the largest approach of two shapes in one cycle of ``dt`` [s] at the velocity
-        #: limits; a damper row is set up for every pair closer than d_i plus this, so that no
-        #: pair can pass from outside the rows into a penetration between two cycles
-        self.step_reach = 2.0 * float(self._reach @ np.asarray(model.velocityLimit)) * dt
+        shapes = _shape_reach(model, collisions.geometry)
+        joints = np.array(collisions.joints, dtype=np.intp).reshape(-1, 2)
+        pair_ids = [(c.first, c.second) for c in collisions.geometry.collisionPairs]
+        #: R (pairs, nv) [m]: two shapes approach by at most R |Δq| (module docstring)
+        self.pair_reach = np.array([shapes[i] + shapes[j] for i, j in pair_ids]).reshape(
+            self.size, model.nv
+        )
+        #: [m] per pair, the largest approach in one cycle of ``dt`` [s] at the velocity limits;
+        #: a damper row is set up for every pair closer than d_i plus this, so that no pair can
+        #: pass from outside the rows into a penetration between two cycles
+        self.step_reach = self.pair_reach @ np.asarray(model.velocityLimit) * dt
         self._activation = self._influence + self.step_reach
+        support = _support_masks(model)
+        self._mask_first = support[joints[:, 0]]  # (pairs, nv): joints that move shape 1
+        self._mask_second = support[joints[:, 1]]
         self._last_q: np.ndarray | None = None
-        self._moved = np.zeros(self.size)  # 2 × motion bound [m] since each pair's measurement
-        self._slack = np.zeros(self.size)  # d − d_i [m] at that measurement
+        self._moved = np.zeros(self.size)  # motion bound [m] since each pair's measurement
+        self._slack = np.zeros(self.size)  # d − d_a [m] at that measurement
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
         self._trial_data = model.createData()  # the look-ahead of safe_fraction
@@ -64,17 +82,18 @@ class CollisionDampers:
         """
         if not self.size:
             return self.distances
-        pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
         if q is None or self._last_q is None:
+            pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
             pin.computeDistances(self._geometry, self._geometry_data)
             self.distances = np.array([r.min_distance for r in self._results])
             self._moved[:] = 0.0
             self.queries += self.size
         else:
-            self._moved += 2.0 * float(self._reach @ np.abs(q - self._last_q))
+            self._moved += self.pair_reach @ np.abs(q - self._last_q)
             due = np.flatnonzero(self._moved >= self._slack)
             if due.size:
                 geometry, geometry_data = self._geometry, self._geometry_data
+                pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
                 self.distances[due] = [
                     pin.computeDistance(geometry, geometry_data, i).min_distance
                     for i in due.tolist()
@@ -87,23 +106,26 @@ class CollisionDampers:
 
     @property
     def active_count(self) -> int:
-        """How many pairs are within d_i + :attr:`step_reach`."""
-        return int((self.distances < self._activation).sum())
+        """How many pairs are within their activation distance d_i + :attr:`step_reach`."""
+        return int((self._slack < 0.0).sum())
 
     @property
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
-        return bool(self.size) and bool((self.distances < self._activation).any())
+        return bool(self.size) and bool((self._slack < 0.0).any())
 
-    def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
+    def safe_fraction(
+        self, q: np.ndarray, qdot: np.ndarray, dt: float, approach: np.ndarray | None = None
+    ) -> float:
         """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
         the command can reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
         configuration (the damper rows are linear; near a shape's edge or at full speed the
-        true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
+        true distance can drop faster than they predict). Scaling q̇ keeps every bound.
+        ``approach``: :meth:`approach_bound` of ``qdot`` if the caller has it."""
         # only a pair closer to its floor than the command's rigorous one-cycle approach bound
-        # (|Δp| <= Σ_j L_j |Δq_j|, chords included) can end below it
+        # (R |Δq|, chords included) can end below it
         floor = np.minimum(self.distances, self._safety) - PENETRATION_TOLERANCE
-        reach = self.approach_bound(qdot) * dt
+        reach = (self.approach_bound(qdot) if approach is None else approach) * dt
         near = np.flatnonzero(self.distances - floor <= reach)
         if not near.size:
             return 1.0
@@ -111,58 +133,76 @@ class CollisionDampers:
         model, data = self._model, self._trial_data
         geometry, trial = self._geometry, self._trial_geometry
         alpha = 1.0
+        pairs = near.tolist()
         for _ in range(5):
             pin.forwardKinematics(model, data, q + (alpha * dt) * qdot)
             pin.updateGeometryPlacements(model, data, geometry, trial)
-            after = [pin.computeDistance(geometry, trial, i).min_distance for i in near.tolist()]
+            after = [pin.computeDistance(geometry, trial, i).min_distance for i in pairs]
             self.queries += near.size
             if (np.array(after) >= floor).all():
                 return alpha
             alpha *= 0.5
         return 0.0
 
-    def approach_bound(self, qdot: np.ndarray) -> float:
-        """[m/s] no two shapes approach faster than this under the joint velocity ``qdot``."""
-        return 2.0 * float(self._reach @ np.abs(qdot))
+    def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
+        """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
+        return self.pair_reach @ np.abs(qdot)
 
-    def rows(self, data: pin.Data, approach: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def rows(
+        self, data: pin.Data, approach: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
         :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
-        otherwise jump inside); needs the joint Jacobians in ``data``.
+        otherwise jump inside); needs the joint Jacobians in ``data`` (``computeJointJacobians``).
 
-        ``approach`` [m/s] (:meth:`approach_bound` of a command): only the rows that command
-        could violate (``h < approach``); the others hold whatever it does.
+        ``approach`` [m/s] per pair (:meth:`approach_bound` of a command): only the rows that
+        command could violate (``h < approach``); the others hold whatever it does.
         """
-        active = np.flatnonzero(self.distances < self._activation)
+        active = np.flatnonzero(self._slack < 0.0)
         limits = self._gain * (self.distances[active] - self._safety[active]) / self._span[active]
         if approach is not None:
-            binding = limits < approach
+            binding = limits < approach[active]
             active, limits = active[binding], limits[binding]
-        nq = self._model.nv
-        rows = np.zeros((active.size, nq))
-        for row, index in enumerate(active.tolist()):
-            result = self._results[index]
-            first, second = self.collisions.joints[index]
-            normal = np.asarray(result.normal)
-            jacobian = self._point_jacobian(data, first, result.getNearestPoint1())
-            jacobian -= self._point_jacobian(data, second, result.getNearestPoint2())
-            rows[row] = normal @ jacobian
+        if not active.size:
+            return np.zeros((0, self._model.nv)), limits
+        first, second = [], []  # per row [n, p × n] of each witness point (n: 1 -> 2)
+        results = self._results
+        for index in active.tolist():
+            result = results[index]
+            nx, ny, nz = result.normal.tolist()
+            for point, out in (
+                (result.getNearestPoint1(), first),
+                (result.getNearestPoint2(), second),
+            ):
+                px, py, pz = point.tolist()
+                out.append((nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx))
+        jacobian = data.J  # world (= base) frame: [v at the origin; ω] per joint
+        rows = (np.array(first) @ jacobian) * self._mask_first[active]
+        rows -= (np.array(second) @ jacobian) * self._mask_second[active]
         return rows, limits
 
-    def _point_jacobian(self, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
-        """Jacobian (3, nq) [m/rad] of a point [m] fixed to ``joint`` (base frame axes)."""
-        if joint == 0:
-            return np.zeros((3, self._model.nv))
-        jacobian = pin.getJointJacobian(self._model, data, joint, _LWA)
-        lever = np.asarray(point) - data.oMi[joint].translation
-        return jacobian[:3] - _skew(lever) @ jacobian[3:]
+
+def _support_masks(model: pin.Model) -> np.ndarray:
+    """(njoints, nv): 1 on the velocity indices of the joints that move joint j (0: none)."""
+    masks = np.zeros((model.njoints, model.nv))
+    for joint in range(1, model.njoints):
+        for ancestor in model.supports[joint]:
+            if ancestor > 0:
+                first = model.joints[ancestor].idx_v
+                masks[joint, first : first + model.joints[ancestor].nv] = 1.0
+    return masks
 
 
-def _reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
-    """``L_j`` [m] per joint velocity index: a bound on how far any robot shape lies from
-    joint j's axis (prismatic joints: 1 + that, for the translation itself)."""
-    reach = np.zeros(model.nv)
-    for item in geometry.geometryObjects:
+def _shape_reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
+    """(ngeoms, nv) [m]: ``L_j`` per shape and joint velocity index, a bound on how far any
+    point of the shape lies from joint j's axis (0 if j does not carry it; prismatic joints:
+    1 + that, for the translation itself)."""
+    prismatic = np.zeros(model.nv, dtype=bool)
+    for joint in range(1, model.njoints):
+        if model.joints[joint].shortname().startswith("JointModelP"):  # PX, PY, PZ, Prismatic…
+            prismatic[model.joints[joint].idx_v] = True
+    reach = np.zeros((geometry.ngeoms, model.nv))
+    for index, item in enumerate(geometry.geometryObjects):
         joint = item.parentJoint
         if joint == 0:
             continue
@@ -170,19 +210,11 @@ def _reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
         shape.computeLocalAABB()
         span = float(np.linalg.norm(item.placement.translation)) + float(shape.aabb_radius)
         while joint > 0:  # up the chain: the shape is within span of this joint's origin
-            index = model.joints[joint].idx_v
-            reach[index] = max(reach[index], span)
+            velocity_index = model.joints[joint].idx_v
+            reach[index, velocity_index] = span + (1.0 if prismatic[velocity_index] else 0.0)
             span += float(np.linalg.norm(model.jointPlacements[joint].translation))
             joint = model.parents[joint]
-    prismatic = np.zeros(model.nv, dtype=bool)
-    for joint in range(1, model.njoints):
-        if model.joints[joint].shortname().startswith("JointModelP"):  # PX, PY, PZ, Prismatic…
-            prismatic[model.joints[joint].idx_v] = True
-    return np.where(prismatic, reach + 1.0, reach)
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return reach
 
 
 class DistanceRecord:

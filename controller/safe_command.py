@@ -67,10 +67,15 @@ class SafeCommand:
         self.cycle = 0
 
     def hard(
-        self, q: np.ndarray, data: pin.Data, measured: bool = False, approach: float | None = None
+        self,
+        q: np.ndarray,
+        data: pin.Data,
+        measured: bool = False,
+        approach: np.ndarray | None = None,
     ) -> HardConstraints:
         """Bounds at ``q`` and the dampers of the pairs within their activation distance
-        (with ``approach`` [m/s]: only those a command of that approach bound could violate)."""
+        (with ``approach`` [m/s] per pair: only those a command of that approach bound could
+        violate)."""
         lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
         upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
         rows, limits = self._no_rows
@@ -93,19 +98,24 @@ class SafeCommand:
         if not dampers.active:
             return qdot
         approach = dampers.approach_bound(qdot)
-        hard = self.hard(q, data, measured=True, approach=approach)
-        if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
-            return self._look_ahead(q, qdot)
-        if hard.G.shape[0] < int(dampers.active_count):  # the projection moves q̇: all rows
-            hard = self.hard(q, data, measured=True)
-        result = project(qdot, hard)
-        if not result.feasible:
-            self.fallbacks.append((self.cycle - 1, 0))
-        return self._look_ahead(q, result.velocity)
+        rows, limits = dampers.rows(data, approach)
+        if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
+            # the projection moves q̇: every row within the activation distance, and the bounds
+            result = project(qdot, self.hard(q, data, measured=True))
+            if not result.feasible:
+                self.fallbacks.append((self.cycle - 1, 0))
+            qdot = result.velocity
+            approach = dampers.approach_bound(qdot)
+        return self._look_ahead(q, qdot, approach)
 
-    def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
-        alpha = self.dampers.safe_fraction(q, qdot, self._dt) if self.dampers else 1.0
+    def _look_ahead(
+        self, q: np.ndarray, qdot: np.ndarray, approach: np.ndarray | None = None
+    ) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near);
+        ``approach`` its :meth:`~.CollisionDampers.approach_bound`, if known."""
+        if self.dampers is None:
+            return qdot
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt, approach)
         return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(

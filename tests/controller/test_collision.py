@@ -119,6 +119,6 @@ def test_the_broad_phase_measures_fewer_pairs_and_never_misses_a_near_one(
         near = exact < 0.05 + culled.step_reach
         near_seen += int(near.sum())
         np.testing.assert_allclose(fast[near], exact[near], rtol=0, atol=1e-5)  # GJK precision
-        assert (fast[~near] >= 0.05 + culled.step_reach).all()
+        assert (fast[~near] >= (0.05 + culled.step_reach)[~near]).all()
     assert near_seen > 0  # the path does come close to something
     assert culled.queries < 0.5 * full.queries
