@@ -45,9 +45,14 @@ class CollisionDampers:
         self._results = self._geometry_data.distanceResults
         parameters = collisions.parameters
         self._influence = parameters.influence_distance
-        self._gain = parameters.gain
         self._safety = collisions.safety
-        self._span = np.maximum(parameters.influence_distance - collisions.safety, 1e-9)
+        #: ξ / (d_i − d_s) [1/s] per pair: h = ξ (d − d_s) / (d_i − d_s)
+        self._gain_per_span = parameters.gain / np.maximum(
+            parameters.influence_distance - collisions.safety, 1e-9
+        )
+        self._limits = np.zeros(len(collisions.pairs))
+        self._no_rows = np.zeros((0, model.nv))
+        self._no_rows.flags.writeable = False
         self.size = len(collisions.pairs)
         #: the signed distances [m] of the last :meth:`measure`, per pair
         self.distances = np.full(self.size, np.inf)
@@ -101,6 +106,7 @@ class CollisionDampers:
                 self._moved[due] = 0.0
                 self.queries += due.size
         self._slack = self.distances - self._activation
+        self._limits = (self.distances - self._safety) * self._gain_per_span  # h per pair
         self._last_q = None if q is None else np.array(q, dtype=float)
         return self.distances
 
@@ -158,13 +164,13 @@ class CollisionDampers:
         ``approach`` [m/s] per pair (:meth:`approach_bound` of a command): only the rows that
         command could violate (``h < approach``); the others hold whatever it does.
         """
-        active = np.flatnonzero(self._slack < 0.0)
-        limits = self._gain * (self.distances[active] - self._safety[active]) / self._span[active]
-        if approach is not None:
-            binding = limits < approach[active]
-            active, limits = active[binding], limits[binding]
+        if approach is None:
+            active = np.flatnonzero(self._slack < 0.0)
+        else:
+            active = np.flatnonzero((self._slack < 0.0) & (self._limits < approach))
+        limits = self._limits[active]
         if not active.size:
-            return np.zeros((0, self._model.nv)), limits
+            return self._no_rows, limits
         first, second = [], []  # per row [n, p × n] of each witness point (n: 1 -> 2)
         results = self._results
         for index in active.tolist():

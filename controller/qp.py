@@ -30,6 +30,8 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
+from .solver import symmetric_eigh
+
 
 class HardConstraints(NamedTuple):
     """``lower <= q̇ <= upper`` (nq,) [rad/s] and ``G q̇ <= h``, G (k, nq), h (k,)."""
@@ -108,44 +110,68 @@ def solve_lexicographic(
     secondary: np.ndarray | None = None,
 ) -> QPResult:
     """Levels ``(A_k, b_k)`` (weighted rows (m, nq), targets (m,)) in priority order, then
-    ``secondary`` (nq,) [rad/s] (Eq. 4) as the lowest level ``min ‖q̇ − q̇_a‖²``."""
+    ``secondary`` (nq,) [rad/s] (Eq. 4) as the lowest level ``min ‖q̇ − q̇_a‖²``.
+
+    A zero ``secondary`` is left out: within the free directions the levels above leave it
+    would minimise ‖q̇‖², which their damping term λ²‖q̇‖² already does there. The free
+    directions of a level come from the eigen-decomposition of its reduced Gram matrix
+    (eigenvalues σ² <= λ²: free, the others held).
+    """
     nq = hard.lower.shape[0]
-    stages = [(a, b) for a, b in levels if a.size and a.any()]
-    if secondary is not None:
-        stages.append((np.eye(nq), np.asarray(secondary, dtype=float)))
-    x = np.zeros(nq)
-    basis = np.eye(nq)  # N: the free directions left by the levels solved so far
-    lam2 = damping * damping
-    cut = max(damping, 1e-9)
+    stages: list[tuple[np.ndarray | None, np.ndarray]] = [
+        (a, b) for a, b in levels if a.size and a.any()
+    ]
+    if secondary is not None and secondary.any():
+        stages.append((None, np.asarray(secondary, dtype=float)))  # None: the identity rows
     if not stages:
         stages.append((np.zeros((0, nq)), np.zeros(0)))
+    x = np.zeros(nq)
+    basis: np.ndarray | None = None  # N: the free directions left so far (None: all)
+    lam2 = damping * damping
+    cut2 = max(damping, 1e-9) ** 2
     for index, (rows, target) in enumerate(stages):
-        reduced = rows @ basis if rows.size else np.zeros((0, basis.shape[1]))
-        r = basis.shape[1]
-        P = reduced.T @ reduced + max(lam2, 1e-12) * np.eye(r)
-        c = (
-            -(reduced.T @ (target - rows @ x)) + lam2 * (basis.T @ x)
-            if rows.size
-            else (lam2 * (basis.T @ x))
-        )
-        if r == nq:  # nothing held yet: the bounds as bounds
-            z = _bounded(P, c, hard, x)
-        else:  # the bounds on x + N z as two-sided rows N z, then the inequalities
-            k = hard.h.shape[0]
-            rows_z = np.vstack((basis, hard.G @ basis)) if k else basis
-            upper = np.concatenate((hard.upper - x, hard.h - hard.G @ x))
-            lower = np.concatenate((hard.lower - x, np.full(k, -_INFINITY)))
-            z = _solve(P, c, rows_z, upper, lower)
+        reduced, z = _stage(rows, target, x, basis, hard, lam2)
         if z is None:
             if index == 0:
                 return QPResult(np.zeros(nq), False, 0)
             return QPResult(np.clip(x, hard.lower, hard.upper), False, index)
-        x = x + basis @ z
-        if index == len(stages) - 1 or not rows.size:
+        x = x + (z if basis is None else basis @ z)
+        if index == len(stages) - 1 or not reduced.size:
             break
-        _, sigma, vt = np.linalg.svd(reduced, full_matrices=True)
-        rank = int((sigma > cut).sum())
-        basis = basis @ vt[rank:].T
+        eigenvalues, vectors = symmetric_eigh(reduced.T @ reduced)
+        free = vectors[:, eigenvalues <= cut2]
+        basis = free if basis is None else basis @ free
         if basis.shape[1] == 0:
             break
     return QPResult(np.clip(x, hard.lower, hard.upper), True)
+
+
+def _stage(
+    rows: np.ndarray | None,
+    target: np.ndarray,
+    x: np.ndarray,
+    basis: np.ndarray | None,
+    hard: HardConstraints,
+    lam2: float,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """One level in the free directions ``basis`` around the levels' solution ``x``:
+    ``min ‖A (x + N z) − b‖² + λ² ‖x + N z‖²`` under ``hard``; ``(A N, z)``, z None if
+    infeasible. ``rows`` None: the identity."""
+    nq = x.shape[0]
+    if rows is None:
+        rows = np.eye(nq)
+    reduced = rows if basis is None else rows @ basis
+    r = reduced.shape[1]
+    hessian = reduced.T @ reduced
+    hessian.flat[:: r + 1] += max(lam2, 1e-12)
+    cost = lam2 * (x if basis is None else basis.T @ x)
+    if rows.size:
+        cost -= reduced.T @ (target - rows @ x)
+    if basis is None:  # nothing held yet: the bounds as bounds
+        return reduced, _bounded(hessian, cost, hard, x)
+    # the bounds on x + N z as two-sided rows N z, then the inequalities
+    k = hard.h.shape[0]
+    rows_z = np.vstack((basis, hard.G @ basis)) if k else basis
+    upper = np.concatenate((hard.upper - x, hard.h - hard.G @ x))
+    lower = np.concatenate((hard.lower - x, np.full(k, -_INFINITY)))
+    return reduced, _solve(hessian, cost, rows_z, upper, lower)

@@ -76,6 +76,10 @@ class StepController:
         self.rows = ChainRows(self.model, self.data, chains, frame_ids)
         #: the dead-zone mode's solve (levels as row ranges)
         self.cycle = DlsCycle(robot, opts, priority_levels(chains))
+        important = self.rows.batch.important  # the stacked row of each of the batch's rows
+        self._qp_rows = [
+            np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
+        ]
         self._states: tuple[ChainState, ...] | None = None
         #: joint bounds and collision dampers (both modes); the chains' tools may touch their
         #: objects (and what those rest on)
@@ -127,12 +131,16 @@ class StepController:
     def _command_qp(self, q: np.ndarray) -> np.ndarray:
         """The QP mode's cycle: the levels' weighted rows under the hard constraints."""
         rows = self.rows
-        rows.fill_arrays()
-        weights = rows.weights
-        levels = [
-            (weights[a:b, None] * rows.jacobian[a:b], weights[a:b] * rows.velocity[a:b])
-            for a, b in self.cycle.levels
-        ]
+        if self.fast and not rows.force_chains:  # the batch's rows of the important axes
+            matrix, target = rows.batch.rows, rows.batch.targets
+            levels = [(matrix[index], target[index]) for index in self._qp_rows]
+        else:
+            rows.fill_arrays()
+            weights = rows.weights
+            levels = [
+                (weights[a:b, None] * rows.jacobian[a:b], weights[a:b] * rows.velocity[a:b])
+                for a, b in self.cycle.levels
+            ]
         secondary = self.cycle.secondary(q)
         return self.safety.solve(q, levels, self.options.damping, secondary, self.data)
 

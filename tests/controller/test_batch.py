@@ -217,3 +217,19 @@ def test_the_fast_path_is_used_for_one_level_with_damping(make_pancake_steps, ro
     q = np.array(scene.q_start)
     reference = StepController(step, robot, scene, ExecutionOptions(damping=0.0), fast=False)
     np.testing.assert_allclose(undamped.command(q), reference.command(q), atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["approach", "two tools", "priorities", "spherical"])
+def test_qp_mode_from_the_batch_rows_equals_the_qp_from_the_full_arrays(
+    name, make_chain, robot, scene
+):
+    """QP mode takes the batch's rows of the important axes (fast) or the filled per-row arrays
+    (reference, rows of weight 0 included): the same QPs, the same command."""
+    options = ExecutionOptions(mode="qp")
+    step = _steps(make_chain)[name]
+    fast = StepController(step, robot, scene, options)
+    reference = StepController(step, robot, scene, options, fast=False)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 1)
+    for q in _configurations(robot, rng, 15):
+        np.testing.assert_allclose(fast.command(q), reference.command(q), rtol=1e-6, atol=1e-7)
+        assert fast.complete == reference.complete
