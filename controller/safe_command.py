@@ -125,10 +125,17 @@ class SafeCommand:
         damping: float,
         secondary: np.ndarray | None,
         data: pin.Data,
+        extra: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:
-        """The QP mode's command [rad/s] for the weighted ``levels`` ``(W J, W ẏ)``."""
+        """The QP mode's command [rad/s] for the weighted ``levels`` ``(W J, W ẏ)``; ``extra``
+        more hard rows ``G q̇ <= h`` (the plan's hard axis ranges, :mod:`.hard_ranges`)."""
         self.cycle += 1
-        result = solve_lexicographic(levels, self.hard(q, data), damping, secondary)
+        hard = self.hard(q, data)
+        if extra is not None and extra[1].size:
+            hard = hard._replace(
+                G=np.vstack((hard.G, extra[0])), h=np.concatenate((hard.h, extra[1]))
+            )
+        result = solve_lexicographic(levels, hard, damping, secondary)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, result.level or 0))
         if self.dampers is None or not self.dampers.active:

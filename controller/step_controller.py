@@ -26,6 +26,7 @@ from symbolink.core import ConstraintSet
 from .chain_rows import ChainRows
 from .dls_cycle import DlsCycle
 from .errors import ControllerError
+from .hard_ranges import HardRanges
 from .monitoring import ChainKey
 from .options import ExecutionOptions
 from .report import ChainReport, RankFinding
@@ -80,6 +81,8 @@ class StepController:
         self._qp_rows = [
             np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
         ]
+        #: the plan's hard axis ranges (QP mode only)
+        self.hard_ranges = HardRanges(chains, opts.dt)
         self._states: tuple[ChainState, ...] | None = None
         #: joint bounds and collision dampers (both modes); the chains' tools may touch their
         #: objects (and what those rest on)
@@ -142,7 +145,8 @@ class StepController:
                 for a, b in self.cycle.levels
             ]
         secondary = self.cycle.secondary(q)
-        return self.safety.solve(q, levels, self.options.damping, secondary, self.data)
+        extra = self.hard_ranges.rows(rows) if self.hard_ranges else None
+        return self.safety.solve(q, levels, self.options.damping, secondary, self.data, extra)
 
     # -- what the last cycle saw ------------------------------------------------------------------
     @property

@@ -108,8 +108,9 @@ def _conflict(
 def merge_all(members: Sequence[LinkageConstraint]) -> LinkageConstraint:
     """One constraint for a conflict-free group: per axis the intersection of the ranges of the
     members that weight it (a free axis keeps the last member's ranges), weights OR-ed, sources
-    concatenated, the highest priority. Equals folding :meth:`LinkageConstraint.merged_with`
-    over the group, in O(n) instead of O(n²) source copies."""
+    concatenated, the highest priority, hard axes OR-ed. Equals folding
+    :meth:`LinkageConstraint.merged_with` over the group, in O(n) instead of O(n²) source
+    copies."""
     first = members[0]
     if len(members) == 1:
         return first
@@ -132,4 +133,5 @@ def merge_all(members: Sequence[LinkageConstraint]) -> LinkageConstraint:
         weights.any(axis=0).astype(float),
         tuple(s for m in members for s in m.sources),
         min(m.priority for m in members),
+        np.stack([m.hard for m in members]).max(axis=0),
     )

@@ -65,7 +65,8 @@ class SymbolicConstraint:
     """An interpreted instruction: canonical ``action`` between the frames ``tool`` and ``object``.
 
     ``tool`` is a frame name such as ``spatula`` or ``spatula.blade``; ``object`` is the
-    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it.
+    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it;
+    ``hard``: the plan marked it ``(hard ...)`` (its position ranges are hard in QP mode).
     """
 
     action: str
@@ -76,6 +77,7 @@ class SymbolicConstraint:
     priority: int = 0
     text: str = field(default="", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)
+    hard: bool = field(default=False, kw_only=True)
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +123,8 @@ class LinkageConstraint:
     * ``forces``: shape (6, 2), ``[lo, hi]`` per axis in [N] (linear) or [N m] (angular).
     * ``weights``: shape (6,), 1 where the axis matters now, 0 where it is free.
     * ``priority``: hierarchy level, 0 = highest.
+    * ``hard``: shape (6,), 1 where the position range is a hard inequality in the controller's
+      QP mode (the plan's ``(hard ...)``; only on weighted axes), else 0 (default: all 0).
 
     Axis order is ``linkage.axes``. Arrays are read-only.
     """
@@ -133,11 +137,18 @@ class LinkageConstraint:
     weights: np.ndarray
     sources: tuple[ConstraintSource, ...] = ()
     priority: int = 0
+    hard: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         positions = _frozen(self.positions)
         forces = _frozen(self.forces)
         weights = _frozen(self.weights)
+        hard = _frozen(np.zeros(6) if self.hard is None else self.hard)
+        if hard.shape != (6,) or not np.isin(hard, (0.0, 1.0)).all():
+            raise ConstraintError(f"hard must be six 0/1 values, got {hard.tolist()}")
+        if (hard > weights).any():
+            raise ConstraintError("hard axes must be weighted (weight 1)")
+        object.__setattr__(self, "hard", hard)
         if positions.shape != (6, 2) or forces.shape != (6, 2):
             raise ConstraintError(
                 f"positions and forces must have shape (6, 2), got {positions.shape} and "
@@ -269,6 +280,7 @@ class LinkageConstraint:
             weights,
             self.sources + other.sources,
             min(self.priority, other.priority),
+            np.maximum(self.hard, other.hard),
         )
 
     def to_wire(self) -> dict[str, object]:
@@ -285,6 +297,8 @@ class LinkageConstraint:
         }
         if self.priority:
             wire["priority"] = self.priority
+        if self.hard.any():
+            wire["hard"] = [int(h) for h in self.hard]
         return wire
 
     def __repr__(self) -> str:

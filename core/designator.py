@@ -160,7 +160,8 @@ class NamedInstruction:
 
     ``name`` is its name in the plan (None for an unnamed inline one); ``priority`` is its level
     in the step's hierarchy (0 = highest; a higher number runs in the null space of lower ones);
-    ``text`` is the source text it was read from.
+    ``hard``: its position ranges are hard inequalities in the controller's QP mode
+    (``(hard member ...)``); ``text`` is the source text it was read from.
     """
 
     instruction: Instruction
@@ -168,6 +169,7 @@ class NamedInstruction:
     priority: int = 0
     text: str = field(default="", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)
+    hard: bool = field(default=False, kw_only=True)
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,8 +2,9 @@
 
 Either one ``(plan NAME clause...)`` form, with clauses ``(context (key value) ...)``,
 ``(constraint NAME instruction)`` and ``(step NAME member ...)`` where a member is a constraint
-name, an inline instruction or ``(priority N member ...)``; or bare instructions, read as the
-plan ``main`` with the single step ``main``.
+name, an inline instruction, ``(hard member ...)`` (the members' position ranges are hard in the
+controller's QP mode) or ``(priority N member ...)`` (whose members may be ``(hard ...)`` forms);
+or bare instructions, read as the plan ``main`` with the single step ``main``.
 """
 
 from __future__ import annotations
@@ -226,9 +227,25 @@ class _PlanReader:
         for member in clause.args[1:]:
             if type(member) is Form and member.head == "priority":
                 self._priority(member, members, seen)
+            elif type(member) is Form and member.head == "hard":
+                self._hard(member, 0, members, seen)
             else:
                 members.append(self._member(member, 0, seen))
         return Step(name, tuple(members), clause.span)
+
+    def _hard(
+        self, form: Form, priority: int, members: list[NamedInstruction], seen: dict[str, Span]
+    ) -> None:
+        if not form.args:
+            raise _at(form, "(hard) lists no members; write (hard member ...)")
+        for member in form.args:
+            if type(member) is Form and member.head in ("hard", "priority"):
+                raise _at(
+                    member,
+                    f"({member.head} ...) cannot stand inside (hard ...); write "
+                    "(priority N (hard member ...)) for hard members on level N",
+                )
+            members.append(self._member(member, priority, seen, hard=True))
 
     def _priority(self, form: Form, members: list[NamedInstruction], seen: dict[str, Span]) -> None:
         level = form.args[0] if form.args else None
@@ -245,9 +262,14 @@ class _PlanReader:
         for member in form.args[1:]:
             if type(member) is Form and member.head == "priority":
                 raise _at(member, "(priority ...) forms do not nest; list them side by side")
+            if type(member) is Form and member.head == "hard":
+                self._hard(member, level.value, members, seen)
+                continue
             members.append(self._member(member, level.value, seen))
 
-    def _member(self, member: Node, priority: int, seen: dict[str, Span]) -> NamedInstruction:
+    def _member(
+        self, member: Node, priority: int, seen: dict[str, Span], hard: bool = False
+    ) -> NamedInstruction:
         if isinstance(member, Symbol):
             name = member.name
             named = self.constraints.get(name)
@@ -263,8 +285,10 @@ class _PlanReader:
             if name in seen:
                 raise _at(member, f"constraint {name!r} is listed twice in this step")
             seen[name] = member.span
-            return NamedInstruction(named.instruction, name, priority, named.text, named.span)
+            return NamedInstruction(
+                named.instruction, name, priority, named.text, named.span, hard=hard
+            )
         instruction = _instruction(member)
         return NamedInstruction(
-            instruction, None, priority, self.source.slice(member.span), member.span
+            instruction, None, priority, self.source.slice(member.span), member.span, hard=hard
         )

@@ -192,7 +192,9 @@ def _is_bare(plan: Plan) -> bool:
         and len(plan.steps) == 1
         and plan.steps[0].name == MAIN
         and bool(plan.steps[0].instructions)
-        and all(i.name is None and i.priority == 0 for i in plan.steps[0].instructions)
+        and all(
+            i.name is None and i.priority == 0 and not i.hard for i in plan.steps[0].instructions
+        )
     )
 
 
@@ -230,6 +232,23 @@ def _context_value(value: str) -> str:
     return value if _SYMBOL.match(value) else _string(value)
 
 
+def _members(run: list[NamedInstruction]) -> list[str]:
+    """The members of one priority level; consecutive hard ones as ``(hard ...)``."""
+    texts: list[str] = []
+    index = 0
+    while index < len(run):
+        if not run[index].hard:
+            texts.append(_member(run[index], 4))
+            index += 1
+            continue
+        hard = []
+        while index < len(run) and run[index].hard:
+            hard.append(_member(run[index], 4))
+            index += 1
+        texts.append(f"(hard {' '.join(hard)})")
+    return texts
+
+
 def _step(step: Step) -> str:
     head = f"  (step {_symbol(step.name, 'step name')}"
     parts: list[str] = []
@@ -244,7 +263,7 @@ def _step(step: Step) -> str:
             index += 1
         if level < 0:
             raise GrammarError(f"cannot print priority {level}", source="<printer>")
-        texts = [_member(item, 4) for item in run]
+        texts = _members(run)
         parts.append(" ".join(texts) if level == 0 else f"(priority {level} {' '.join(texts)})")
     flat = " ".join([head, *parts]) + ")"
     if len(flat) <= WIDTH and "\n" not in flat:

@@ -70,6 +70,7 @@ def interpret(
         priority=item.priority,
         text=_text(item),
         span=span,
+        hard=item.hard,
     )
 
 

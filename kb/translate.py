@@ -64,6 +64,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     positions = np.tile([-INF, INF], (6, 1))
     forces = np.tile([-INF, INF], (6, 1))
     weights = np.zeros(6)
+    hard = np.zeros(6)  # the position ranges of a (hard ...) instruction
     compiled: list[AxisRule] = []
     for rule in action.rules:
         if not rule.applies_to(reference):
@@ -91,6 +92,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
             bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
             target = positions
+            hard[i] = float(constraint.hard)
         current = Range(float(target[i, 0]), float(target[i, 1]))
         merged = current.intersect(bounds)
         if merged.is_empty:
@@ -110,6 +112,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
         weights,
         (ConstraintSource(constraint, tuple(compiled)),),
         constraint.priority,
+        hard,
     )
 
 

@@ -81,6 +81,9 @@ class StepMember(_Strict):
     priority: int = Field(
         default=0, ge=0, le=16, description="0 = highest; higher runs in the null space."
     )
+    hard: bool = Field(
+        default=False, description="Its position ranges are hard inequalities in QP mode."
+    )
 
 
 class StepIn(_Strict):
@@ -161,7 +164,7 @@ class PlanIn(_Strict):
                     tuple(
                         _at_priority(instructions[m], 0)
                         if isinstance(m, int)
-                        else _at_priority(instructions[m.constraint], m.priority)
+                        else _at_priority(instructions[m.constraint], m.priority, m.hard)
                         for m in step.constraints
                     ),
                 )
@@ -188,8 +191,10 @@ def _instruction(triple: list[str | None]) -> NamedInstruction:
     return NamedInstruction(Triple(action, tool, obj), text=text + ")")
 
 
-def _at_priority(instruction: NamedInstruction, priority: int) -> NamedInstruction:
-    return NamedInstruction(instruction.instruction, None, priority, instruction.text)
+def _at_priority(
+    instruction: NamedInstruction, priority: int, hard: bool = False
+) -> NamedInstruction:
+    return NamedInstruction(instruction.instruction, None, priority, instruction.text, hard=hard)
 
 
 class TranslateRequest(PlanIn):
@@ -312,6 +317,11 @@ class ChainWire(_Strict):
     )
     weights: Annotated[list[Weight], Field(min_length=6, max_length=6)]
     priority: int = Field(default=0, ge=0, le=16)
+    hard: Annotated[list[Weight], Field(min_length=6, max_length=6)] | None = Field(
+        default=None,
+        description="1 where the position range is a hard inequality in QP mode (a weighted "
+        "axis only); default: none.",
+    )
     sources: list[SourceWire] = Field(default_factory=list, max_length=256)
 
     @model_validator(mode="after")
@@ -323,6 +333,9 @@ class ChainWire(_Strict):
             for axis, (lo, hi) in zip(axes, ranges or (), strict=False):
                 if lo is not None and hi is not None and lo > hi:
                     raise ValueError(f"{what} of axis {axis!r}: lo {lo} > hi {hi}")
+        for axis, hard, weight in zip(axes, self.hard or (), self.weights, strict=False):
+            if hard and not weight:
+                raise ValueError(f"hard axis {axis!r} has weight 0; a hard range must be weighted")
         return self
 
     def to_core(self) -> LinkageConstraint:
@@ -336,6 +349,7 @@ class ChainWire(_Strict):
             list(self.weights),
             tuple(s.to_core() for s in self.sources),
             self.priority,
+            self.hard,
         )
 
 
@@ -404,6 +418,7 @@ class ChainOut(_Answer):
     weights: list[int]
     sources: list[dict[str, Any]]
     priority: int = 0
+    hard: list[int] | None = None
 
 
 class StepOut(_Answer):

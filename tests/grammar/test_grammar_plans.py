@@ -117,6 +117,9 @@ def test_step_spans_point_at_the_step() -> None:
         "(plan p (constraint c ('a',)) (step s c c))",
         "(plan p (step s (priority 1 (priority 2 ('a',)))))",
         "(plan p (step s (priority 1)))",
+        "(plan p (step s (hard)))",
+        "(plan p (step s (hard (priority 1 ('a',)))))",
+        "(plan p (step s (hard (hard ('a',)))))",
         "(plan p (step s (foo bar)))",
         "(plan p (step s (?x y)))",
         "(plan p (step s 42))",
@@ -144,3 +147,18 @@ def test_unknown_name_lists_the_defined_ones() -> None:
     assert (error.line, error.column) == (3, 11)
     assert "did you mean 'keep-level'" in error.message
     assert error.expected == ("keep-level",)
+
+
+def test_hard_members_on_any_level_and_the_printer_keeps_them() -> None:
+    from symbolink.grammar import format_plan
+
+    text = (
+        "(plan p (constraint co ('keep over', 'spatula', 'oven'))"
+        " (step s (hard co) ('lift', 'spatula') (priority 1 (hard ('flip', 'spatula')) ('x',))))"
+    )
+    plan = parse_text(text)
+    members = [(i.name, i.priority, i.hard) for i in plan.steps[0].instructions]
+    assert members == [("co", 0, True), (None, 0, False), (None, 1, True), (None, 1, False)]
+    printed = format_plan(plan)
+    assert "(hard co)" in printed and "(priority 1 (hard ('flip', 'spatula')) ('x',))" in printed
+    assert parse_text(printed) == plan

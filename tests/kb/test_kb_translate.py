@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 from symbolink.core import INF, Ignored, Linkage, Mode, SymbolicConstraint, UnknownNameError
 from symbolink.core.designator import NamedInstruction, Plan, Span, Step, Triple
@@ -240,3 +241,16 @@ def test_height_rules_apply_to_z_on_a_cartesian_reference(kb):
     assert c.position_range("z").lo == pytest.approx(expected)
     assert (c.force_range("z").lo, c.force_range("z").hi) == (-6.0, -4.0)
     assert [r.axis for r in c.sources[0].rules] == ["z", "z"]
+
+
+def test_a_hard_instruction_marks_its_position_axes_hard_and_merging_keeps_them(kb):
+    hard = NamedInstruction(Triple("keep over", "spatula", "oven"), hard=True)
+    p = plan(("s", [hard, item("keep over", "spatula", "oven", name="again")]))
+    (chain,) = translate_plan(p, kb).step("s").chains
+    keep_over = translate_plan(plan(("k", [hard])), kb).step("k").chains[0]
+    assert keep_over.hard.any() and np.array_equal(keep_over.hard, keep_over.weights)
+    # merged with a soft instruction on the same chain: the hard axes stay hard, no others
+    assert np.array_equal(chain.hard, keep_over.hard)
+    assert chain.to_wire()["hard"] == [int(h) for h in keep_over.hard]
+    soft = translate_plan(plan(("k", [item("keep over", "spatula", "oven")])), kb).step("k")
+    assert not soft.chains[0].hard.any() and "hard" not in soft.chains[0].to_wire()

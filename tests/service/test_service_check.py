@@ -237,3 +237,25 @@ def test_an_unknown_frame_in_the_scene_is_a_422(client):
     )
     problem = assert_problem(response, 422)
     assert "ladle" in problem["detail"]
+
+
+def test_hard_axes_go_through_the_wire_and_must_be_weighted(client):
+    hard = chain({2: [0.0, 0.1]}) | {"hard": [0, 0, 1, 0, 0, 0]}
+    (step,) = check(client, hard)["steps"]
+    assert step["chains"][0]["hard"] == [0, 0, 1, 0, 0, 0]
+    unweighted = chain({2: [0.0, 0.1]}) | {"hard": [1, 0, 1, 0, 0, 0]}
+    response = client.post("/v1/check", json={"steps": [{"name": "s", "chains": [unweighted]}]})
+    assert_problem(response, 422, "invalid-request")
+    assert "weight 0" in response.text
+
+
+def test_a_hard_step_member_of_a_triples_plan_translates_to_hard_axes(client):
+    body = {
+        "triples": [["keep over", "spatula", "oven"], ["flip", "spatula"]],
+        "steps": [{"name": "flip", "constraints": [{"constraint": 0, "hard": True}, 1]}],
+    }
+    response = client.post("/v1/translate", json=body)
+    assert response.status_code == 200, response.text
+    chains = {c["object"]: c for c in response.json()["steps"][0]["chains"]}
+    assert chains["oven"]["hard"] == chains["oven"]["weights"]
+    assert "hard" not in chains["world"]
