@@ -17,12 +17,18 @@ chains weight five rows), its default configuration and velocity limits, damping
 
 Timing: ``time.perf_counter_ns`` per call, after warm-up, with the garbage collector frozen
 and disabled during sampling (as a real-time loop would), on the machine ``make bench`` runs
-on. Both of ours check collisions (the default): every cycle coal's distances of all checked
-pairs (``collision_pairs``), dampers where a pair is close. ``qp_us``: the QP mode
-(lexicographic QP through qpsolvers/daqp, hard bounds and dampers) on the same configurations.
-``mink_us`` is null: mink is not installed here (it needs MuJoCo and an MJCF model).
-Targets: ours (DLS) <= 0.35x Pink's median, p99 <= 2x median, p99.9 <= 100 µs;
-``ratio_qp_pink`` <= 1.0. Last line: JSON.
+on; the four series are interleaved in blocks of 100 configurations (each in order), so that
+a shared machine's load falls on all of them alike. Both of ours check collisions (the
+default): coal's distances of the pairs the broad phase flags among ``collision_pairs``,
+dampers where a pair is close, the look-ahead near a shape. ``qp_us``: the QP mode
+(lexicographic QP through daqp, hard bounds and dampers) on the same configurations.
+``mink_us``: one step of mink (``mink==1.3.0``, ``solver="daqp"``, the same damping) on the
+same arm compiled by MuJoCo's URDF importer from the bundled URDF (its forward kinematics equal
+Pinocchio's; visuals discarded, fixed links kept as bodies): ``configuration.update(q)`` and
+``mink.solve_ik`` with one ``FrameTask`` on the blade body and its configuration and velocity
+limits, no collision avoidance. Targets: ours (DLS) <= 0.35x Pink's median, p99 <= 2x median,
+p99.9 <= 100 µs; ``ratio_qp_pink`` <= 1.0. The machine may be shared while it runs (the figures
+in docs/ say so where it was). Last line: JSON.
 """
 
 from __future__ import annotations
@@ -30,8 +36,10 @@ from __future__ import annotations
 import gc
 import json
 import math
+import re
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from _timing import percentiles
@@ -47,6 +55,8 @@ from symbolink.core import (
 
 SAMPLES = 4000
 WARMUP = 500
+#: configurations per block of the interleaved timing
+BLOCK = 100
 TOOL = "spatula.blade"
 #: Pink's Tikhonov damping. Its default (1e-12) leaves daqp without a solution at about one
 #: configuration in ten (the Hessian of a 6-row task on 7 joints is singular); 1e-6 never fails.
@@ -116,28 +126,19 @@ def time_calls(fn, arguments) -> np.ndarray:
     return out
 
 
-def main() -> int:
+def pink_step(robot, final, dt):
+    """One Pink step (update + solve_ik) towards the blade's pose at ``final``, and a counter
+    of the configurations where daqp found no solution."""
     import pink
     from pink.exceptions import NoSolutionFound
     from pink.tasks import FrameTask
 
-    robot = load_robot()
-    scene = load_scene()
-    step = approach_step()
-    controller = StepController(step, robot, scene, ExecutionOptions())
-    q_start = np.array(scene.q_start)
-    configurations = visited_configurations(controller, robot, q_start, WARMUP + SAMPLES)
-
-    # Pink on the same model: a 6-D frame task towards a pose that satisfies the step
-    final = configurations[-1]
     configuration = pink.Configuration(robot.model, robot.model.createData(), final)
     task = FrameTask(TOOL, position_cost=1.0, orientation_cost=1.0)
     task.set_target(configuration.get_transform_frame_to_world(TOOL).copy())
-    dt = controller.options.dt
-
     failures = [0]
 
-    def pink_solve(q):
+    def solve(q):
         try:
             return pink.solve_ik(
                 configuration, [task], dt, solver="daqp", damping=PINK_DAMPING, safety_break=False
@@ -146,28 +147,151 @@ def main() -> int:
             failures[0] += 1
             return None
 
-    def pink_step(q):
+    def step(q):
         configuration.update(q)
-        return pink_solve(q)
+        return solve(q)
 
-    warm, timed = configurations[:WARMUP], configurations[WARMUP:]
-    for q in warm:
-        controller.command(q)
-        pink_step(q)
-    ours = time_calls(controller.command, timed)
-    # the QP mode on the same step and configurations, collision pairs included
-    qp_controller = StepController(step, robot, scene, ExecutionOptions(mode="qp"))
-    for q in warm:
-        qp_controller.command(q)
-    qp = time_calls(qp_controller.command, timed)
-    dampers = controller.safety.dampers
-    collision_pairs = 0 if dampers is None else dampers.size
-    failures[0] = 0
-    theirs = time_calls(pink_step, timed)
-    pink_failures = failures[0]
+    def solve_at_final(q):
+        return solve(q)
+
+    return step, solve_at_final, configuration, failures
+
+
+def mujoco_arm(robot):
+    """The bundled arm as a MuJoCo model: MuJoCo's URDF importer on the same URDF file."""
+    import mujoco
+
+    text = Path(robot.source).read_text()
+    options = '<mujoco><compiler fusestatic="false" discardvisual="true"/></mujoco>'
+    text = re.sub(r"(<robot[^>]*>)", r"\1" + options, text, count=1)
+    return mujoco.MjModel.from_xml_string(text)
+
+
+def mink_step(robot, final, dt):
+    """One mink step (update + solve_ik) towards the blade's pose at ``final``; failures."""
+    import mink
+
+    model = mujoco_arm(robot)
+    configuration = mink.Configuration(model)
     configuration.update(final)
-    solve_only = time_calls(pink_solve, timed)
+    task = mink.FrameTask(TOOL, "body", position_cost=1.0, orientation_cost=1.0)
+    task.set_target(configuration.get_transform_frame_to_world(TOOL, "body"))
+    names = [model.joint(i).name for i in range(model.njnt)]
+    velocity = dict(zip(names, robot.velocity_limit.tolist(), strict=True))
+    limits = [mink.ConfigurationLimit(model), mink.VelocityLimit(model, velocity)]
+    failures = [0]
 
+    def step(q):
+        configuration.update(q)
+        try:
+            return mink.solve_ik(
+                configuration, [task], dt, "daqp", damping=PINK_DAMPING, limits=limits
+            )
+        except mink.NoSolutionFound:
+            failures[0] += 1
+            return None
+
+    return step, failures
+
+
+def interleaved(functions: dict, arguments, block: int = BLOCK) -> dict[str, np.ndarray]:
+    """Each function timed on every argument, in blocks of ``block`` arguments taken in turn
+    (function A on block 1, B on block 1, …, A on block 2, …), so that a shared machine's load
+    falls on all of them alike; each function still sees the arguments in order."""
+    out = {name: np.empty(len(arguments)) for name in functions}
+    for start in range(0, len(arguments), block):
+        chunk = arguments[start : start + block]
+        for name, fn in functions.items():
+            out[name][start : start + len(chunk)] = time_calls(fn, chunk)
+    return out
+
+
+def measure(robot, scene, step, timed, warm):
+    """Every timed series on the same configurations: ours (DLS, QP), Pink, mink."""
+    dt = ExecutionOptions().dt
+    ours = {
+        mode: StepController(step, robot, scene, ExecutionOptions(mode=mode))
+        for mode in ("dls", "qp")
+    }
+    dampers = ours["dls"].safety.dampers
+    counts = {"collision_pairs": 0 if dampers is None else dampers.size}
+    final = timed[-1]
+    pink, pink_solve_only, configuration, pink_failures = pink_step(robot, final, dt)
+    mink, mink_failures = mink_step(robot, final, dt)
+    functions = {"dls": ours["dls"].command, "qp": ours["qp"].command, "pink": pink, "mink": mink}
+    for fn in functions.values():
+        for q in warm:
+            fn(q)
+    pink_failures[0] = mink_failures[0] = 0
+    series = interleaved(functions, timed)
+    counts["pink_failures"], counts["mink_failures"] = pink_failures[0], mink_failures[0]
+    configuration.update(final)
+    series["pink_solve_only"] = time_calls(pink_solve_only, timed)
+    return series, counts
+
+
+def report(series, counts, in_band, samples) -> dict:
+    """The table, the targets and the JSON line's dict."""
+    ours = series["dls"]
+    stats = {
+        "ours (StepController.command)": percentiles(ours),
+        f"  no joint in a band ({(~in_band).mean():.0%})": percentiles(ours[~in_band]),
+        f"  some joint in a band ({in_band.mean():.0%})": percentiles(ours[in_band]),
+        "ours, QP mode (lexicographic, daqp)": percentiles(series["qp"]),
+        "pink update + solve_ik (daqp)": percentiles(series["pink"]),
+        "pink solve_ik only": percentiles(series["pink_solve_only"]),
+        "mink update + solve_ik (daqp)": percentiles(series["mink"]),
+    }
+    print(
+        f"controller cycle, {samples} samples after {WARMUP} warm-up, 7-DOF LWR4+, "
+        "pancake approach (3 chains)"
+    )
+    print(f"{'':36} {'median µs':>10} {'p99 µs':>10} {'p99.9 µs':>10}")
+    for name, figures in stats.items():
+        print(f"{name:36} {figures['median']:10.1f} {figures['p99']:10.1f} {figures['p999']:10.1f}")
+    ours_stats, pink_stats = (
+        stats["ours (StepController.command)"],
+        stats["pink update + solve_ik (daqp)"],
+    )
+    qp_stats = stats["ours, QP mode (lexicographic, daqp)"]
+    ratio = ours_stats["median"] / pink_stats["median"]
+    ratio_qp = qp_stats["median"] / pink_stats["median"]
+    pairs = counts["collision_pairs"]
+    print(
+        f"pink / mink found no solution at {counts['pink_failures']} / "
+        f"{counts['mink_failures']} of {samples} configurations (timed too)"
+    )
+    print(f"ratio ours/pink (median): {ratio:.2f}   (target <= 0.35)")
+    print(f"ours p99/median: {ours_stats['p99'] / ours_stats['median']:.2f}   (target <= 2)")
+    print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 100)")
+    print(f"ratio qp/pink (median): {ratio_qp:.2f}   (target <= 1.0; {pairs} pairs)")
+    return {
+        "name": "controller",
+        "ours_us": ours_stats,
+        "pink_us": pink_stats,
+        "pink_solve_only_us": stats["pink solve_ik only"],
+        "qp_us": qp_stats,
+        "mink_us": stats["mink update + solve_ik (daqp)"],
+        "collision_pairs": pairs,
+        "ratio_qp_pink": round(ratio_qp, 3),
+        "ratio_median": round(ratio, 3),
+        "pink_failures": counts["pink_failures"],
+        "mink_failures": counts["mink_failures"],
+        "joint_limit_band_fraction": round(float(in_band.mean()), 3),
+        "baseline": "pink+daqp",
+    }
+
+
+def main() -> int:
+    robot = load_robot()
+    scene = load_scene()
+    step = approach_step()
+    controller = StepController(step, robot, scene, ExecutionOptions())
+    configurations = visited_configurations(
+        controller, robot, np.array(scene.q_start), WARMUP + SAMPLES
+    )
+    warm, timed = configurations[:WARMUP], configurations[WARMUP:]
+    series, counts = measure(robot, scene, step, timed, warm)
     # ours split by whether some joint is inside an Eq. 4 band (joint-limit term in the null
     # space: one eigen-decomposition more) — the two modes of its distribution
     distance = controller.options.joint_limit_distance
@@ -177,52 +301,7 @@ def main() -> int:
             for q in timed
         ]
     )
-    stats = {
-        "ours (StepController.command)": percentiles(ours),
-        f"  no joint in a band ({(~in_band).mean():.0%})": percentiles(ours[~in_band]),
-        f"  some joint in a band ({in_band.mean():.0%})": percentiles(ours[in_band]),
-        "ours, QP mode (lexicographic, daqp)": percentiles(qp),
-        "pink update + solve_ik (daqp)": percentiles(theirs),
-        "pink solve_ik only": percentiles(solve_only),
-    }
-    print(
-        f"controller cycle, {len(timed)} samples after {WARMUP} warm-up, 7-DOF LWR4+, "
-        "pancake approach (3 chains)"
-    )
-    print(f"{'':34} {'median µs':>10} {'p99 µs':>10} {'p99.9 µs':>10}")
-    for name, figures in stats.items():
-        print(f"{name:34} {figures['median']:10.1f} {figures['p99']:10.1f} {figures['p999']:10.1f}")
-    ours_stats, pink_stats = (
-        stats["ours (StepController.command)"],
-        stats["pink update + solve_ik (daqp)"],
-    )
-    ratio = ours_stats["median"] / pink_stats["median"]
-    print(f"pink found no solution at {pink_failures} of {len(timed)} configurations (timed too)")
-    print(f"ratio ours/pink (median): {ratio:.2f}   (target <= 0.5)")
-    print(f"ours p99/median: {ours_stats['p99'] / ours_stats['median']:.2f}   (target <= 2)")
-    print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 100)")
-    qp_stats = stats["ours, QP mode (lexicographic, daqp)"]
-    ratio_qp = qp_stats["median"] / pink_stats["median"]
-    print(f"ratio qp/pink (median): {ratio_qp:.2f}   (target <= 1.0; {collision_pairs} pairs)")
-    print("mink: not measured (not installed here: it needs MuJoCo and an MJCF model)")
-    print(
-        json.dumps(
-            {
-                "name": "controller",
-                "ours_us": ours_stats,
-                "pink_us": pink_stats,
-                "pink_solve_only_us": stats["pink solve_ik only"],
-                "qp_us": qp_stats,
-                "mink_us": None,
-                "collision_pairs": collision_pairs,
-                "ratio_qp_pink": round(ratio_qp, 3),
-                "ratio_median": round(ratio, 3),
-                "pink_failures": pink_failures,
-                "joint_limit_band_fraction": round(float(in_band.mean()), 3),
-                "baseline": "pink+daqp",
-            }
-        )
-    )
+    print(json.dumps(report(series, counts, in_band, len(timed))))
     return 0
 
 
