@@ -15,8 +15,8 @@ measured again only once its accumulated motion bound reaches ``d − d_a``, wit
 largest approach of that pair in one cycle at the velocity limits); until then it cannot be
 inside ``d_a``. Pairs inside ``d_a`` are measured every cycle, so every damper acts on a fresh
 distance and every penetration is seen; a pair farther away keeps its last measured value.
-Damper rows are set up for every pair within ``d_a``; given a command, only those the command
-could violate (its approach bound ``R_p |q̇|`` above the row's ``h``).
+Damper rows are set up for every pair within ``d_a`` (a handful: the others cannot come within
+``d_i`` in one cycle).
 
 The damper rows are computed from the joint Jacobians of ``computeJointJacobians`` (world =
 base frame) in one vectorised product: for a witness point ``p`` on a shape carried by joint
@@ -69,8 +69,8 @@ class CollisionDampers:
         self.step_reach = self.pair_reach @ np.asarray(model.velocityLimit) * dt
         self._activation = self._influence + self.step_reach
         support = _support_masks(model)
-        self._mask_first = support[joints[:, 0]]  # (pairs, nv): joints that move shape 1
-        self._mask_second = support[joints[:, 1]]
+        #: (pairs, 2, nv): 1 on the joints that move shape 1, shape 2 of each pair
+        self._masks = np.stack((support[joints[:, 0]], support[joints[:, 1]]), axis=1)
         self._last_q: np.ndarray | None = None
         self._moved = np.zeros(self.size)  # motion bound [m] since each pair's measurement
         self._slack = np.zeros(self.size)  # d − d_a [m] at that measurement
@@ -120,18 +120,15 @@ class CollisionDampers:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
         return bool(self.size) and bool((self._slack < 0.0).any())
 
-    def safe_fraction(
-        self, q: np.ndarray, qdot: np.ndarray, dt: float, approach: np.ndarray | None = None
-    ) -> float:
+    def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
         """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
         the command can reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
         configuration (the damper rows are linear; near a shape's edge or at full speed the
-        true distance can drop faster than they predict). Scaling q̇ keeps every bound.
-        ``approach``: :meth:`approach_bound` of ``qdot`` if the caller has it."""
+        true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
         # only a pair closer to its floor than the command's rigorous one-cycle approach bound
         # (R |Δq|, chords included) can end below it
         floor = np.minimum(self.distances, self._safety) - PENETRATION_TOLERANCE
-        reach = (self.approach_bound(qdot) if approach is None else approach) * dt
+        reach = self.approach_bound(qdot) * dt
         near = np.flatnonzero(self.distances - floor <= reach)
         if not near.size:
             return 1.0
@@ -154,37 +151,28 @@ class CollisionDampers:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
         return self.pair_reach @ np.abs(qdot)
 
-    def rows(
-        self, data: pin.Data, approach: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def rows(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
         :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
         otherwise jump inside); needs the joint Jacobians in ``data`` (``computeJointJacobians``).
-
-        ``approach`` [m/s] per pair (:meth:`approach_bound` of a command): only the rows that
-        command could violate (``h < approach``); the others hold whatever it does.
         """
-        if approach is None:
-            active = np.flatnonzero(self._slack < 0.0)
-        else:
-            active = np.flatnonzero((self._slack < 0.0) & (self._limits < approach))
+        active = np.flatnonzero(self._slack < 0.0)
         limits = self._limits[active]
         if not active.size:
             return self._no_rows, limits
-        first, second = [], []  # per row [n, p × n] of each witness point (n: 1 -> 2)
+        witness = []  # per row, [n, p × n] of witness point 1, then of point 2 (n: 1 -> 2)
         results = self._results
         for index in active.tolist():
             result = results[index]
             nx, ny, nz = result.normal.tolist()
-            for point, out in (
-                (result.getNearestPoint1(), first),
-                (result.getNearestPoint2(), second),
-            ):
+            for point in (result.getNearestPoint1(), result.getNearestPoint2()):
                 px, py, pz = point.tolist()
-                out.append((nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx))
-        jacobian = data.J  # world (= base) frame: [v at the origin; ω] per joint
-        rows = (np.array(first) @ jacobian) * self._mask_first[active]
-        rows -= (np.array(second) @ jacobian) * self._mask_second[active]
+                witness.append(
+                    (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
+                )
+        # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
+        moved = (np.array(witness) @ data.J).reshape(-1, 2, self._model.nv) * self._masks[active]
+        rows = moved[:, 0] - moved[:, 1]
         return rows, limits
 
 

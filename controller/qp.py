@@ -83,21 +83,25 @@ def _solve(
 
 
 def _bounded(
-    hessian: np.ndarray, cost: np.ndarray, hard: HardConstraints, shift: np.ndarray
+    hessian: np.ndarray, cost: np.ndarray, hard: HardConstraints, shift: np.ndarray | None
 ) -> np.ndarray | None:
-    """``min ½ xᵀ H x + cᵀ x`` under ``hard`` shifted by ``shift``: ``lower − s <= x <= upper − s``
-    and ``G x <= h − G s``."""
+    """``min ½ xᵀ H x + cᵀ x`` under ``hard`` shifted by ``shift`` (None: 0):
+    ``lower − s <= x <= upper − s`` and ``G x <= h − G s``."""
     k = hard.h.shape[0]
-    offset = hard.h - hard.G @ shift if k else hard.h
-    upper = np.concatenate((hard.upper - shift, offset))
-    lower = np.concatenate((hard.lower - shift, np.full(k, -_INFINITY)))
+    if shift is None:
+        upper = np.concatenate((hard.upper, hard.h))
+        lower = np.concatenate((hard.lower, np.full(k, -_INFINITY)))
+    else:
+        offset = hard.h - hard.G @ shift if k else hard.h
+        upper = np.concatenate((hard.upper - shift, offset))
+        lower = np.concatenate((hard.lower - shift, np.full(k, -_INFINITY)))
     return _solve(hessian, cost, hard.G, upper, lower)
 
 
 def project(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     """The velocity closest to ``qdot`` within ``hard``; infeasible → zero, flagged."""
     nq = qdot.shape[0]
-    x = _bounded(np.eye(nq), -qdot, hard, np.zeros(nq))
+    x = _bounded(np.eye(nq), -qdot, hard, None)
     if x is None:
         return QPResult(np.zeros(nq), False, 0)
     return QPResult(np.clip(x, hard.lower, hard.upper), True)

@@ -71,21 +71,21 @@ class SafeCommand:
         q: np.ndarray,
         data: pin.Data,
         measured: bool = False,
-        approach: np.ndarray | None = None,
+        rows: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> HardConstraints:
         """Bounds at ``q`` and the dampers of the pairs within their activation distance
-        (with ``approach`` [m/s] per pair: only those a command of that approach bound could
-        violate)."""
+        (``rows``: those dampers' ``(G, h)`` if the caller has them)."""
         lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
         upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
-        rows, limits = self._no_rows
-        dampers = self.dampers
-        if dampers is not None:
-            if not measured:
-                dampers.measure(data, q)
-            if dampers.active:
-                rows, limits = dampers.rows(data, approach)
-        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
+        if rows is None:
+            rows = self._no_rows
+            dampers = self.dampers
+            if dampers is not None:
+                if not measured:
+                    dampers.measure(data, q)
+                if dampers.active:
+                    rows = dampers.rows(data)
+        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), *rows)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
         """The DLS command ``qdot`` [rad/s] (already within the bounds) made to satisfy the
@@ -97,25 +97,19 @@ class SafeCommand:
         dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        approach = dampers.approach_bound(qdot)
-        rows, limits = dampers.rows(data, approach)
+        rows, limits = dampers.rows(data)  # a handful: pairs within their activation distance
         if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
-            # the projection moves q̇: every row within the activation distance, and the bounds
-            result = project(qdot, self.hard(q, data, measured=True))
+            result = project(qdot, self.hard(q, data, rows=(rows, limits)))
             if not result.feasible:
                 self.fallbacks.append((self.cycle - 1, 0))
             qdot = result.velocity
-            approach = dampers.approach_bound(qdot)
-        return self._look_ahead(q, qdot, approach)
+        return self._look_ahead(q, qdot)
 
-    def _look_ahead(
-        self, q: np.ndarray, qdot: np.ndarray, approach: np.ndarray | None = None
-    ) -> np.ndarray:
-        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near);
-        ``approach`` its :meth:`~.CollisionDampers.approach_bound`, if known."""
+    def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
         if self.dampers is None:
             return qdot
-        alpha = self.dampers.safe_fraction(q, qdot, self._dt, approach)
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt)
         return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(
