@@ -17,11 +17,12 @@ chains weight five rows), its default configuration and velocity limits, damping
 
 Timing: ``time.perf_counter_ns`` per call, after warm-up, with the garbage collector frozen
 and disabled during sampling (as a real-time loop would), on the machine ``make bench`` runs
-on; the four series are interleaved in blocks of 100 configurations (each in order), so that
+on; the five series are interleaved in blocks of 100 configurations (each in order), so that
 a shared machine's load falls on all of them alike. Both of ours check collisions (the
 default): coal's distances of the pairs the broad phase flags among ``collision_pairs``,
 dampers where a pair is close, the look-ahead near a shape. ``qp_us``: the QP mode
-(lexicographic QP through daqp, hard bounds and dampers) on the same configurations.
+(lexicographic QP through daqp, hard bounds and dampers) on the same configurations;
+``ours_no_collisions_us``: the DLS mode with ``collisions=False`` (the kernel alone).
 ``mink_us``: one step of mink (``mink==1.3.0``, ``solver="daqp"``, the same damping) on the
 same arm compiled by MuJoCo's URDF importer from the bundled URDF (its forward kinematics equal
 Pinocchio's; visuals discarded, fixed links kept as bodies): ``configuration.update(q)`` and
@@ -213,12 +214,19 @@ def measure(robot, scene, step, timed, warm):
         mode: StepController(step, robot, scene, ExecutionOptions(mode=mode))
         for mode in ("dls", "qp")
     }
+    free = StepController(step, robot, scene, ExecutionOptions(collisions=False))
     dampers = ours["dls"].safety.dampers
     counts = {"collision_pairs": 0 if dampers is None else dampers.size}
     final = timed[-1]
     pink, pink_solve_only, configuration, pink_failures = pink_step(robot, final, dt)
     mink, mink_failures = mink_step(robot, final, dt)
-    functions = {"dls": ours["dls"].command, "qp": ours["qp"].command, "pink": pink, "mink": mink}
+    functions = {
+        "dls": ours["dls"].command,
+        "qp": ours["qp"].command,
+        "dls_free": free.command,
+        "pink": pink,
+        "mink": mink,
+    }
     for fn in functions.values():
         for q in warm:
             fn(q)
@@ -238,6 +246,7 @@ def report(series, counts, in_band, samples) -> dict:
         f"  no joint in a band ({(~in_band).mean():.0%})": percentiles(ours[~in_band]),
         f"  some joint in a band ({in_band.mean():.0%})": percentiles(ours[in_band]),
         "ours, QP mode (lexicographic, daqp)": percentiles(series["qp"]),
+        "ours, no collision geometry": percentiles(series["dls_free"]),
         "pink update + solve_ik (daqp)": percentiles(series["pink"]),
         "pink solve_ik only": percentiles(series["pink_solve_only"]),
         "mink update + solve_ik (daqp)": percentiles(series["mink"]),
@@ -271,6 +280,7 @@ def report(series, counts, in_band, samples) -> dict:
         "pink_us": pink_stats,
         "pink_solve_only_us": stats["pink solve_ik only"],
         "qp_us": qp_stats,
+        "ours_no_collisions_us": stats["ours, no collision geometry"],
         "mink_us": stats["mink update + solve_ik (daqp)"],
         "collision_pairs": pairs,
         "ratio_qp_pink": round(ratio_qp, 3),

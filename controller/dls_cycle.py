@@ -73,10 +73,8 @@ class DlsCycle:
         """q̇ [rad/s] at ``q`` [rad] from the rows of a fast evaluation (fused arithmetic)."""
         values = q.tolist()
         secondary, clamp = None, ()
-        for value, (lower, upper) in zip(values, self._bands, strict=True):
-            if value < lower or value > upper:  # some joint in an Eq. 4 band
-                secondary, clamp = self._limit_velocity(values)
-                break
+        if self._in_band(values):
+            secondary, clamp = self._limit_velocity(values)
         if self.general:
             rows.fill_arrays()
             qdot = solve(self._task_levels(rows), self.nq, secondary, self._damping)
@@ -113,6 +111,19 @@ class DlsCycle:
             elif velocity > highest:
                 qdot[joint] = highest
         return qdot
+
+    def _in_band(self, values: list[float]) -> bool:
+        """Whether some joint at ``values`` [rad] is inside its Eq. 4 band."""
+        for value, (lower, upper) in zip(values, self._bands, strict=True):
+            if value < lower or value > upper:
+                return True
+        return False
+
+    def fast_secondary(self, q: np.ndarray) -> np.ndarray | None:
+        """Eq. 4's velocity [rad/s] at ``q`` (unchecked, as :meth:`fast`); None where it is 0
+        (no joint inside its band)."""
+        values = q.tolist()
+        return self._limit_velocity(values)[0] if self._in_band(values) else None
 
     def _limit_velocity(
         self, values: list[float]

@@ -144,7 +144,7 @@ class StepController:
                 (weights[a:b, None] * rows.jacobian[a:b], weights[a:b] * rows.velocity[a:b])
                 for a, b in self.cycle.levels
             ]
-        secondary = self.cycle.secondary(q)
+        secondary = self.cycle.fast_secondary(q) if self.fast else self.cycle.secondary(q)
         extra = self.hard_ranges.rows(rows) if self.hard_ranges else None
         return self.safety.solve(q, levels, self.options.damping, secondary, self.data, extra)
 
