@@ -122,3 +122,23 @@ def test_the_broad_phase_measures_fewer_pairs_and_never_misses_a_near_one(
         assert (fast[~near] >= (0.05 + culled.step_reach)[~near]).all()
     assert near_seen > 0  # the path does come close to something
     assert culled.queries < 0.5 * full.queries
+
+
+def test_a_pairs_reach_bounds_how_fast_its_distance_can_fall(robot, model):
+    """The broad phase's premise: no pair's distance drops by more than R_p |Δq| [m] (random
+    configurations and joint moves of up to 0.3 rad, every pair, coal's distances)."""
+    dampers = CollisionDampers(model, robot.model)
+    data = robot.model.createData()
+    rng = np.random.default_rng(11)
+    tightest = 0.0
+    for _ in range(150):
+        q = rng.uniform(robot.q_lower, robot.q_upper)
+        move = rng.uniform(-0.3, 0.3, robot.nq) * (rng.random(robot.nq) < 0.5)
+        pin.forwardKinematics(robot.model, data, q)
+        before = dampers.measure(data).copy()
+        pin.forwardKinematics(robot.model, data, np.clip(q + move, robot.q_lower, robot.q_upper))
+        after = dampers.measure(data).copy()
+        bound = dampers.pair_reach @ np.abs(move)
+        assert (before - after <= bound + 1e-5).all()  # coal's GJK: ~1e-6 m between calls
+        tightest = max(tightest, float(np.max((before - after) / np.maximum(bound, 1e-9))))
+    assert tightest > 0.2  # the bound is not vacuous: some pair comes that close to it
