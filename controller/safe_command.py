@@ -67,20 +67,25 @@ class SafeCommand:
         self.cycle = 0
 
     def hard(
-        self, q: np.ndarray, data: pin.Data, measured: bool = False, approach: float | None = None
+        self,
+        q: np.ndarray,
+        data: pin.Data,
+        measured: bool = False,
+        rows: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> HardConstraints:
         """Bounds at ``q`` and the dampers of the pairs within their activation distance
-        (with ``approach`` [m/s]: only those a command of that approach bound could violate)."""
+        (``rows``: those dampers' ``(G, h)`` if the caller has them)."""
         lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
         upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
-        rows, limits = self._no_rows
-        dampers = self.dampers
-        if dampers is not None:
-            if not measured:
-                dampers.measure(data, q)
-            if dampers.active:
-                rows, limits = dampers.rows(data, approach)
-        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), rows, limits)
+        if rows is None:
+            rows = self._no_rows
+            dampers = self.dampers
+            if dampers is not None:
+                if not measured:
+                    dampers.measure(data, q)
+                if dampers.active:
+                    rows = dampers.rows(data)
+        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), *rows)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
         """The DLS command ``qdot`` [rad/s] (already within the bounds) made to satisfy the
@@ -92,20 +97,19 @@ class SafeCommand:
         dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        approach = dampers.approach_bound(qdot)
-        hard = self.hard(q, data, measured=True, approach=approach)
-        if (hard.G @ qdot <= hard.h + _DAMPER_SLACK).all():
-            return self._look_ahead(q, qdot)
-        if hard.G.shape[0] < int(dampers.active_count):  # the projection moves q̇: all rows
-            hard = self.hard(q, data, measured=True)
-        result = project(qdot, hard)
-        if not result.feasible:
-            self.fallbacks.append((self.cycle - 1, 0))
-        return self._look_ahead(q, result.velocity)
+        rows, limits = dampers.rows(data)  # a handful: pairs within their activation distance
+        if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
+            result = project(qdot, self.hard(q, data, rows=(rows, limits)))
+            if not result.feasible:
+                self.fallbacks.append((self.cycle - 1, 0))
+            qdot = result.velocity
+        return self._look_ahead(q, qdot)
 
     def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
-        alpha = self.dampers.safe_fraction(q, qdot, self._dt) if self.dampers else 1.0
+        if self.dampers is None:
+            return qdot
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt)
         return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(
@@ -115,10 +119,17 @@ class SafeCommand:
         damping: float,
         secondary: np.ndarray | None,
         data: pin.Data,
+        extra: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:
-        """The QP mode's command [rad/s] for the weighted ``levels`` ``(W J, W ẏ)``."""
+        """The QP mode's command [rad/s] for the weighted ``levels`` ``(W J, W ẏ)``; ``extra``
+        more hard rows ``G q̇ <= h`` (the plan's hard axis ranges, :mod:`.hard_ranges`)."""
         self.cycle += 1
-        result = solve_lexicographic(levels, self.hard(q, data), damping, secondary)
+        hard = self.hard(q, data)
+        if extra is not None and extra[1].size:
+            hard = hard._replace(
+                G=np.vstack((hard.G, extra[0])), h=np.concatenate((hard.h, extra[1]))
+            )
+        result = solve_lexicographic(levels, hard, damping, secondary)
         if not result.feasible:
             self.fallbacks.append((self.cycle - 1, result.level or 0))
         if self.dampers is None or not self.dampers.active:

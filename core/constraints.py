@@ -76,7 +76,8 @@ class SymbolicConstraint:
     """An interpreted instruction: canonical ``action`` between the frames ``tool`` and ``object``.
 
     ``tool`` is a frame name such as ``spatula`` or ``spatula.blade``; ``object`` is the
-    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it.
+    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it;
+    ``hard``: the plan marked it ``(hard ...)`` (its position ranges are hard in QP mode).
     """
 
     action: str
@@ -87,6 +88,7 @@ class SymbolicConstraint:
     priority: int = 0
     text: str = field(default="", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)
+    hard: bool = field(default=False, kw_only=True)
 
 
 @dataclass(frozen=True, slots=True)
@@ -153,6 +155,8 @@ class LinkageConstraint:
     * ``forces``: shape (6, 2), ``[lo, hi]`` per axis in [N] (linear) or [N m] (angular).
     * ``weights``: shape (6,), 1 where the axis matters now, 0 where it is free.
     * ``priority``: hierarchy level, 0 = highest.
+    * ``hard``: shape (6,), 1 where the position range is a hard inequality in the controller's
+      QP mode (the plan's ``(hard ...)``; only on weighted axes), else 0 (default: all 0).
     * ``completion_precisions``: shape (6,), per axis how far outside its position range the
       axis may be and still count as reached ([m] or [rad], from the rules'
       ``completion_precision``); NaN = the controller's default completion tolerance.
@@ -170,6 +174,7 @@ class LinkageConstraint:
     weights: np.ndarray
     sources: tuple[ConstraintSource, ...] = ()
     priority: int = 0
+    hard: np.ndarray | None = None
     completion_precisions: np.ndarray | None = None
     control_gains: np.ndarray | None = None
 
@@ -177,6 +182,12 @@ class LinkageConstraint:
         positions = _frozen(self.positions)
         forces = _frozen(self.forces)
         weights = _frozen(self.weights)
+        hard = _frozen(np.zeros(6) if self.hard is None else self.hard)
+        if hard.shape != (6,) or not np.isin(hard, (0.0, 1.0)).all():
+            raise ConstraintError(f"hard must be six 0/1 values, got {hard.tolist()}")
+        if (hard > weights).any():
+            raise ConstraintError("hard axes must be weighted (weight 1)")
+        object.__setattr__(self, "hard", hard)
         if positions.shape != (6, 2) or forces.shape != (6, 2):
             raise ConstraintError(
                 f"positions and forces must have shape (6, 2), got {positions.shape} and "
@@ -319,8 +330,9 @@ class LinkageConstraint:
             weights,
             self.sources + other.sources,
             min(self.priority, other.priority),
-            precisions,
-            gains,
+            np.maximum(self.hard, other.hard),
+            completion_precisions=precisions,
+            control_gains=gains,
         )
 
     def to_wire(self) -> dict[str, object]:
@@ -337,6 +349,8 @@ class LinkageConstraint:
         }
         if self.priority:
             wire["priority"] = self.priority
+        if self.hard.any():
+            wire["hard"] = [int(h) for h in self.hard]
         if not np.isnan(self.completion_precisions).all():
             wire["completion_precisions"] = _wire_optional(self.completion_precisions)
         if not np.isnan(self.control_gains).all():

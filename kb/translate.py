@@ -66,6 +66,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     positions = np.tile([-INF, INF], (6, 1))
     forces = np.tile([-INF, INF], (6, 1))
     weights = np.zeros(6)
+    hard = np.zeros(6)  # the position ranges of a (hard ...) instruction
     precisions = np.full(6, np.nan)
     gains = np.full(6, np.nan)
     compiled: list[AxisRule] = []
@@ -95,6 +96,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
             bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
             target = positions
+            hard[i] = float(constraint.hard)
         current = Range(float(target[i, 0]), float(target[i, 1]))
         merged = current.intersect(bounds)
         if merged.is_empty:
@@ -128,8 +130,9 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
         weights,
         (ConstraintSource(constraint, tuple(compiled)),),
         constraint.priority,
-        precisions,
-        gains,
+        hard,
+        completion_precisions=precisions,
+        control_gains=gains,
     )
 
 

@@ -84,8 +84,8 @@ def test_merging_keeps_the_stricter_precision_and_the_faster_gain(kb):
             np.array([0, 1, 0, 0, 0, 0]),
             scoop.sources,
             0,
-            [None, 0.005, None, None, None, None],
-            [None, 12.0, None, None, None, None],
+            completion_precisions=[None, 0.005, None, None, None, None],
+            control_gains=[None, 12.0, None, None, None, None],
         )
     )
     assert merged.completion_precisions[1] == 0.005 and merged.control_gains[1] == 12.0
