@@ -7,7 +7,9 @@ colour codes), tests match it line by line, and a dependency fewer.
 
 from __future__ import annotations
 
-from symbolink.core import ConstraintSet, LinkageConstraint, Translation
+import math
+
+from symbolink.core import LINEAR_AXES, ConstraintSet, LinkageConstraint, Translation
 
 
 def _axis_sources(chain: LinkageConstraint, axis: str) -> str:
@@ -16,6 +18,18 @@ def _axis_sources(chain: LinkageConstraint, axis: str) -> str:
         if any(rule.axis == axis for rule in source.rules):
             names.append(f"{source.label} ({source.constraint.mode.value})")
     return ", ".join(names)
+
+
+def _axis_control(chain: LinkageConstraint, i: int) -> str:
+    """The rules' completion precision and Eq. 2a gain on axis ``i``, where they state one."""
+    unit = "m" if chain.axes[i] in LINEAR_AXES else "rad"
+    parts = []
+    precision, gain = chain.completion_precisions[i], chain.control_gains[i]
+    if not math.isnan(precision):
+        parts.append(f"completes within {precision:g} {unit}")
+    if not math.isnan(gain):
+        parts.append(f"gain {gain:g} /s")
+    return f"  [{'; '.join(parts)}]" if parts else ""
 
 
 def format_chain(chain: LinkageConstraint, indent: str = "    ") -> list[str]:
@@ -35,6 +49,7 @@ def format_chain(chain: LinkageConstraint, indent: str = "    ") -> list[str]:
         position_text = "any" if position.is_unbounded else str(position)
         lines.append(
             f"{indent}  {axis:<9} {position_text:<22} {force_text:<18} {_axis_sources(chain, axis)}"
+            + _axis_control(chain, i)
         )
     if free:
         lines.append(f"{indent}  free (null space): {', '.join(free)}")

@@ -23,6 +23,15 @@ def test_translate_prints_every_step_and_the_free_axes(capsys):
     assert "free (null space): angle, distance, height, roll, yaw" in out
 
 
+def test_translate_shows_a_rules_completion_precision_and_gain(capsys):
+    assert main(["translate", str(PANCAKE)]) == 0
+    assert "completes within" not in capsys.readouterr().out  # the paper's rules state none
+    assert main(["translate", str(ROOT / "examples" / "pancake_physical.plan"), "--strict"]) == 0
+    out = capsys.readouterr().out
+    assert "cs (move)  [completes within 0.005 m; gain 12 /s]" in out
+    assert "cf (move)  [gain 12 /s]" in out
+
+
 def test_translate_json_is_the_wire_format(capsys):
     assert main(["translate", str(PANCAKE), "--json"]) == 0
     wire = json.loads(capsys.readouterr().out)
