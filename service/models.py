@@ -280,7 +280,9 @@ class RuleWire(_Strict):
         default=None, ge=0, description="[m] or [rad]; null: the controller's default."
     )
     control_gain: float | None = Field(
-        default=None, gt=0, description="K_p [1/s] of Eq. 2a; null: the controller's default."
+        default=None,
+        gt=0,
+        description="K_p [1/s], the range control gain; null: the controller's default.",
     )
 
     def to_core(self) -> AxisRule:
@@ -341,7 +343,8 @@ class ChainWire(_Strict):
         "null: the controller's default.",
     )
     control_gains: SixOptional | None = Field(
-        default=None, description="Per axis K_p [1/s] of Eq. 2a; null: the controller's default."
+        default=None,
+        description="Per axis K_p [1/s], the range control gain; null: the controller's default.",
     )
 
     @model_validator(mode="after")
