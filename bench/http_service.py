@@ -15,7 +15,7 @@ Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it 
   ``/proc``): on a machine shared with other work, requests/s move with the neighbours' load,
   CPU per request much less;
 * in this process, one uncached request's parts (median µs of ``BREAKDOWN_N`` calls): body
-  validation, parsing (one lexing pass), translation, ``to_wire``, JSON encoding.
+  validation, parsing (one lexing pass), translation, the answer model, JSON writing.
 
 wrk is required (``make bench`` installs it with apt when it is missing): an asyncio + httpx
 generator in Python measured itself (about 100 req/s for every endpoint), not the server. Pass
@@ -188,8 +188,9 @@ def breakdown(cache_dir: str) -> dict[str, float]:
     from _timing import sample_us
     from symbolink.grammar import parse_text
     from symbolink.kb import load_knowledge, translate_plan
+    from symbolink.service.answers import TranslationOut, write_json
     from symbolink.service.models import TranslateRequest
-    from symbolink.service.pipeline import encode_answer, translate
+    from symbolink.service.pipeline import sized_answer, translate
     from symbolink.service.settings import Settings
 
     kb, settings = load_knowledge(cache_dir=cache_dir), Settings()
@@ -197,14 +198,16 @@ def breakdown(cache_dir: str) -> dict[str, float]:
     request = TranslateRequest.model_validate_json(raw)
     plan = parse_text(DESIGNATOR)
     translation = translate_plan(plan, kb)
-    wire = translation.to_wire()
+    model = TranslationOut.model_validate(translation)
     parts = {
         "validate": lambda: TranslateRequest.model_validate_json(raw),
         "parse": lambda: parse_text(DESIGNATOR),
         "translate": lambda: translate_plan(plan, kb),
-        "to_wire": translation.to_wire,
-        "encode": lambda: encode_answer(wire, settings),
-        "whole": lambda: encode_answer(translate(request, kb, settings).to_wire(), settings),
+        "answer_model": lambda: TranslationOut.model_validate(translation),
+        "encode": lambda: write_json(model),
+        "whole": lambda: sized_answer(
+            TranslationOut.wire_bytes(translate(request, kb, settings)), settings
+        ),
     }
     return {
         name: round(float(np.median(sample_us(part, BREAKDOWN_N))), 1)

@@ -1,4 +1,4 @@
-"""Quadratic programs of a control cycle through qpsolvers (daqp): hard bounds and inequalities.
+"""Quadratic programs of a control cycle, solved by daqp: hard bounds and inequalities.
 
 Two uses:
 
@@ -15,6 +15,11 @@ Hard constraints (``HardConstraints``): bounds ``lower <= q̇ <= upper`` [rad/s]
 limits and the position limits as velocity bounds, ``(q_lo − q)/dt <= q̇ <= (q_hi − q)/dt``)
 and inequalities ``G q̇ <= h`` (the collision dampers). An infeasible level returns the last
 feasible solution (the levels above it), flagged; nothing raises and nothing is NaN.
+
+daqp is called through its own API (``daqp.solve``, two-sided rows ``blower <= A x <= bupper``
+with the first entries as simple bounds), the solver qpsolvers dispatches to for
+``solver="daqp"``: qpsolvers' per-call checks and conversions cost more than the solve itself
+on these 7-variable problems (about 30 µs against 12 µs on the benchmark machine).
 """
 
 from __future__ import annotations
@@ -22,10 +27,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
+import daqp
 import numpy as np
-from qpsolvers import solve_qp
 
-SOLVER = "daqp"
+from .solver import symmetric_eigh
 
 
 class HardConstraints(NamedTuple):
@@ -46,22 +51,57 @@ class QPResult(NamedTuple):
     level: int | None = None
 
 
-def _solve(P, c, G, h, lower, upper) -> np.ndarray | None:
+_INFINITY = 1e30  # daqp's infinite bound
+
+
+def _solve(
+    hessian: np.ndarray,
+    cost: np.ndarray,
+    rows: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> np.ndarray | None:
+    """``min ½ xᵀ H x + cᵀ x`` s.t. ``lower <= rows x <= upper``, where ``upper``/``lower``
+    may start with simple bounds on x (daqp: the entries beyond the rows of ``rows``); None
+    when daqp finds no (finite) solution."""
+    n = cost.shape[0]
+    sense = np.zeros(upper.shape[0], dtype=np.intc)
     try:
-        x = solve_qp(
-            P, c, G if G.size else None, h if G.size else None, lb=lower, ub=upper, solver=SOLVER
+        x, _, exitflag, _ = daqp.solve(
+            np.ascontiguousarray(hessian),
+            np.ascontiguousarray(cost),
+            np.ascontiguousarray(rows if rows.size else np.zeros((0, n))),
+            np.ascontiguousarray(upper),
+            np.ascontiguousarray(lower),
+            sense,
         )
-    except (ValueError, ArithmeticError):  # qpsolvers' own checks, e.g. a non-convex P
+    except (ValueError, ArithmeticError):  # pragma: no cover - daqp's own input checks
         return None
-    if x is None or not np.isfinite(x).all():
+    if exitflag <= 0 or not np.isfinite(x).all():
         return None
     return x
+
+
+def _bounded(
+    hessian: np.ndarray, cost: np.ndarray, hard: HardConstraints, shift: np.ndarray | None
+) -> np.ndarray | None:
+    """``min ½ xᵀ H x + cᵀ x`` under ``hard`` shifted by ``shift`` (None: 0):
+    ``lower − s <= x <= upper − s`` and ``G x <= h − G s``."""
+    k = hard.h.shape[0]
+    if shift is None:
+        upper = np.concatenate((hard.upper, hard.h))
+        lower = np.concatenate((hard.lower, np.full(k, -_INFINITY)))
+    else:
+        offset = hard.h - hard.G @ shift if k else hard.h
+        upper = np.concatenate((hard.upper - shift, offset))
+        lower = np.concatenate((hard.lower - shift, np.full(k, -_INFINITY)))
+    return _solve(hessian, cost, hard.G, upper, lower)
 
 
 def project(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     """The velocity closest to ``qdot`` within ``hard``; infeasible → zero, flagged."""
     nq = qdot.shape[0]
-    x = _solve(np.eye(nq), -qdot, hard.G, hard.h, hard.lower, hard.upper)
+    x = _bounded(np.eye(nq), -qdot, hard, None)
     if x is None:
         return QPResult(np.zeros(nq), False, 0)
     return QPResult(np.clip(x, hard.lower, hard.upper), True)
@@ -74,42 +114,68 @@ def solve_lexicographic(
     secondary: np.ndarray | None = None,
 ) -> QPResult:
     """Levels ``(A_k, b_k)`` (weighted rows (m, nq), targets (m,)) in priority order, then
-    ``secondary`` (nq,) [rad/s] (Eq. 4) as the lowest level ``min ‖q̇ − q̇_a‖²``."""
+    ``secondary`` (nq,) [rad/s] (Eq. 4) as the lowest level ``min ‖q̇ − q̇_a‖²``.
+
+    A zero ``secondary`` is left out: within the free directions the levels above leave it
+    would minimise ‖q̇‖², which their damping term λ²‖q̇‖² already does there. The free
+    directions of a level come from the eigen-decomposition of its reduced Gram matrix
+    (eigenvalues σ² <= λ²: free, the others held).
+    """
     nq = hard.lower.shape[0]
-    stages = [(a, b) for a, b in levels if a.size and a.any()]
-    if secondary is not None:
-        stages.append((np.eye(nq), np.asarray(secondary, dtype=float)))
-    x = np.zeros(nq)
-    basis = np.eye(nq)  # N: the free directions left by the levels solved so far
-    lam2 = damping * damping
-    cut = max(damping, 1e-9)
+    stages: list[tuple[np.ndarray | None, np.ndarray]] = [
+        (a, b) for a, b in levels if a.size and a.any()
+    ]
+    if secondary is not None and secondary.any():
+        stages.append((None, np.asarray(secondary, dtype=float)))  # None: the identity rows
     if not stages:
         stages.append((np.zeros((0, nq)), np.zeros(0)))
+    x = np.zeros(nq)
+    basis: np.ndarray | None = None  # N: the free directions left so far (None: all)
+    lam2 = damping * damping
+    cut2 = max(damping, 1e-9) ** 2
     for index, (rows, target) in enumerate(stages):
-        reduced = rows @ basis if rows.size else np.zeros((0, basis.shape[1]))
-        r = basis.shape[1]
-        P = reduced.T @ reduced + max(lam2, 1e-12) * np.eye(r)
-        c = (
-            -(reduced.T @ (target - rows @ x)) + lam2 * (basis.T @ x)
-            if rows.size
-            else (lam2 * (basis.T @ x))
-        )
-        if r == nq:  # nothing held yet: the bounds as bounds
-            z = _solve(P, c, hard.G, hard.h - hard.G @ x, hard.lower - x, hard.upper - x)
-        else:
-            G = np.vstack([hard.G @ basis, basis, -basis])
-            h = np.concatenate([hard.h - hard.G @ x, hard.upper - x, x - hard.lower])
-            z = _solve(P, c, G, h, None, None)
+        reduced, z = _stage(rows, target, x, basis, hard, lam2)
         if z is None:
             if index == 0:
                 return QPResult(np.zeros(nq), False, 0)
             return QPResult(np.clip(x, hard.lower, hard.upper), False, index)
-        x = x + basis @ z
-        if index == len(stages) - 1 or not rows.size:
+        x = x + (z if basis is None else basis @ z)
+        if index == len(stages) - 1 or not reduced.size:
             break
-        _, sigma, vt = np.linalg.svd(reduced, full_matrices=True)
-        rank = int((sigma > cut).sum())
-        basis = basis @ vt[rank:].T
+        eigenvalues, vectors = symmetric_eigh(reduced.T @ reduced)
+        free = vectors[:, eigenvalues <= cut2]
+        basis = free if basis is None else basis @ free
         if basis.shape[1] == 0:
             break
     return QPResult(np.clip(x, hard.lower, hard.upper), True)
+
+
+def _stage(
+    rows: np.ndarray | None,
+    target: np.ndarray,
+    x: np.ndarray,
+    basis: np.ndarray | None,
+    hard: HardConstraints,
+    lam2: float,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """One level in the free directions ``basis`` around the levels' solution ``x``:
+    ``min ‖A (x + N z) − b‖² + λ² ‖x + N z‖²`` under ``hard``; ``(A N, z)``, z None if
+    infeasible. ``rows`` None: the identity."""
+    nq = x.shape[0]
+    if rows is None:
+        rows = np.eye(nq)
+    reduced = rows if basis is None else rows @ basis
+    r = reduced.shape[1]
+    hessian = reduced.T @ reduced
+    hessian.flat[:: r + 1] += max(lam2, 1e-12)
+    cost = lam2 * (x if basis is None else basis.T @ x)
+    if rows.size:
+        cost -= reduced.T @ (target - rows @ x)
+    if basis is None:  # nothing held yet: the bounds as bounds
+        return reduced, _bounded(hessian, cost, hard, x)
+    # the bounds on x + N z as two-sided rows N z, then the inequalities
+    k = hard.h.shape[0]
+    rows_z = np.vstack((basis, hard.G @ basis)) if k else basis
+    upper = np.concatenate((hard.upper - x, hard.h - hard.G @ x))
+    lower = np.concatenate((hard.lower - x, np.full(k, -_INFINITY)))
+    return reduced, _solve(hessian, cost, rows_z, upper, lower)

@@ -40,6 +40,11 @@ class AxisRule:
     """One compiled 4-tuple ``(axis, relation, offset, tolerance)`` with its numbers evaluated.
 
     ``offset`` and ``tolerance`` are in the axis' unit ([m] or [rad]; [N] for force rules).
+    ``completion_precision`` (axis unit, >= 0) is how far outside its range the axis may be
+    and still count as reached in the step's completion test (the ontology's
+    ``completionPrecision``; None = the controller's default) — not the range ``tolerance``,
+    which widens the range itself. ``control_gain`` K_p [1/s] > 0 is Eq. 2a's gain on the
+    rule's axis (the ontology's ``controlGain``; None = the controller's default).
     """
 
     axis: str
@@ -47,6 +52,8 @@ class AxisRule:
     offset: float
     tolerance: float
     kind: RuleKind = RuleKind.POSITION
+    completion_precision: float | None = None
+    control_gain: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,7 +61,8 @@ class SymbolicConstraint:
     """An interpreted instruction: canonical ``action`` between the frames ``tool`` and ``object``.
 
     ``tool`` is a frame name such as ``spatula`` or ``spatula.blade``; ``object`` is the
-    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it.
+    reference frame (``world`` for the gravity vector). ``name`` is the plan's name for it;
+    ``hard``: the plan marked it ``(hard ...)`` (its position ranges are hard in QP mode).
     """
 
     action: str
@@ -65,6 +73,7 @@ class SymbolicConstraint:
     priority: int = 0
     text: str = field(default="", compare=False)
     span: Span = field(default=NO_SPAN, compare=False)
+    hard: bool = field(default=False, kw_only=True)
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,6 +96,23 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     return array
 
 
+def _per_axis(name: str, values: object, *, positive: bool) -> np.ndarray:
+    """Six optional numbers (NaN or None = the controller's default) as a read-only array;
+    stated values must be finite and >= 0 (> 0 when ``positive``)."""
+    if values is None:
+        return _frozen(np.full(6, np.nan))
+    try:
+        array = np.array([np.nan if v is None else v for v in values], dtype=float)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise ConstraintError(f"{name} must be six numbers or nulls, got {values!r}") from None
+    stated = array[~np.isnan(array)]
+    if array.shape != (6,) or not np.isfinite(stated).all() or (stated < 0).any():
+        raise ConstraintError(f"{name} must be six finite numbers >= 0 or nulls, got {values!r}")
+    if positive and (stated == 0).any():
+        raise ConstraintError(f"{name} must be > 0 where stated, got {values!r}")
+    return _frozen(array)
+
+
 @dataclass(frozen=True, eq=False)
 class LinkageConstraint:
     """Eq. 1 of the paper on one tool/object chain: ``(positions, forces, weights)``.
@@ -95,6 +121,13 @@ class LinkageConstraint:
     * ``forces``: shape (6, 2), ``[lo, hi]`` per axis in [N] (linear) or [N m] (angular).
     * ``weights``: shape (6,), 1 where the axis matters now, 0 where it is free.
     * ``priority``: hierarchy level, 0 = highest.
+    * ``hard``: shape (6,), 1 where the position range is a hard inequality in the controller's
+      QP mode (the plan's ``(hard ...)``; only on weighted axes), else 0 (default: all 0).
+    * ``completion_precisions``: shape (6,), per axis how far outside its position range the
+      axis may be and still count as reached ([m] or [rad], from the rules'
+      ``completion_precision``); NaN = the controller's default completion tolerance.
+    * ``control_gains``: shape (6,), per axis K_p [1/s] of Eq. 2a (from the rules'
+      ``control_gain``); NaN = the controller's default gain.
 
     Axis order is ``linkage.axes``. Arrays are read-only.
     """
@@ -107,11 +140,20 @@ class LinkageConstraint:
     weights: np.ndarray
     sources: tuple[ConstraintSource, ...] = ()
     priority: int = 0
+    hard: np.ndarray | None = None
+    completion_precisions: np.ndarray | None = None
+    control_gains: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         positions = _frozen(self.positions)
         forces = _frozen(self.forces)
         weights = _frozen(self.weights)
+        hard = _frozen(np.zeros(6) if self.hard is None else self.hard)
+        if hard.shape != (6,) or not np.isin(hard, (0.0, 1.0)).all():
+            raise ConstraintError(f"hard must be six 0/1 values, got {hard.tolist()}")
+        if (hard > weights).any():
+            raise ConstraintError("hard axes must be weighted (weight 1)")
+        object.__setattr__(self, "hard", hard)
         if positions.shape != (6, 2) or forces.shape != (6, 2):
             raise ConstraintError(
                 f"positions and forces must have shape (6, 2), got {positions.shape} and "
@@ -124,6 +166,14 @@ class LinkageConstraint:
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "forces", forces)
         object.__setattr__(self, "weights", weights)
+        object.__setattr__(
+            self,
+            "completion_precisions",
+            _per_axis("completion_precisions", self.completion_precisions, positive=False),
+        )
+        object.__setattr__(
+            self, "control_gains", _per_axis("control_gains", self.control_gains, positive=True)
+        )
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -234,6 +284,9 @@ class LinkageConstraint:
                 positions[i] = self.positions[i]
                 forces[i] = self.forces[i]
         weights = np.maximum(self.weights, other.weights)
+        # the stricter completion precision and the faster gain of the two (NaN: not stated)
+        precisions = np.fmin(self.completion_precisions, other.completion_precisions)
+        gains = np.fmax(self.control_gains, other.control_gains)
         return LinkageConstraint(
             self.linkage,
             self.tool,
@@ -243,6 +296,9 @@ class LinkageConstraint:
             weights,
             self.sources + other.sources,
             min(self.priority, other.priority),
+            np.maximum(self.hard, other.hard),
+            completion_precisions=precisions,
+            control_gains=gains,
         )
 
     def __repr__(self) -> str:

@@ -15,12 +15,15 @@ position rule bounds it. Every axis a rule names gets weight 1; the rest are fre
 
 A tool with an acting part (``actsWith``: spatula → spatula.blade) is sized by that part. A rule
 with a ``referenceCondition`` applies only when the second object is (``supported``) or is not
-(``free``) resting on a support, as the reasoner classified it from ``on``.
+(``free``) resting on a support, as the reasoner classified it from ``on``. A rule's
+``completion_precision`` and ``control_gain`` go to its axis (the smallest precision and the
+largest gain where several rules state one on the same axis).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 from symbolink.core import (
@@ -66,6 +69,9 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     positions = [[-INF, INF] for _ in range(6)]
     forces = [[-INF, INF] for _ in range(6)]
     weights = [0.0] * 6
+    hard = [0.0] * 6  # the position ranges of a (hard ...) instruction
+    precisions = [math.nan] * 6
+    gains = [math.nan] * 6
     compiled: list[AxisRule] = []
     for rule in action.rules:
         if not rule.applies_to(reference):
@@ -93,6 +99,7 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
             bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
             target = positions
+            hard[i] = float(constraint.hard)
         current = Range(target[i][0], target[i][1])
         merged = current.intersect(bounds)
         if merged.is_empty:
@@ -102,7 +109,21 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
             )
         target[i] = [merged.lo, merged.hi]
         weights[i] = 1.0
-        compiled.append(AxisRule(axis, rule.relation, offset, rule.tolerance, rule.kind))
+        if rule.completion_precision is not None:
+            precisions[i] = float(np.fmin(precisions[i], rule.completion_precision))
+        if rule.control_gain is not None:
+            gains[i] = float(np.fmax(gains[i], rule.control_gain))
+        compiled.append(
+            AxisRule(
+                axis,
+                rule.relation,
+                offset,
+                rule.tolerance,
+                rule.kind,
+                rule.completion_precision,
+                rule.control_gain,
+            )
+        )
     return LinkageConstraint(
         linkage,
         tool.name,
@@ -112,6 +133,9 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
         np.array(weights),
         (ConstraintSource(constraint, tuple(compiled)),),
         constraint.priority,
+        np.array(hard),
+        completion_precisions=np.array(precisions),
+        control_gains=np.array(gains),
     )
 
 

@@ -104,6 +104,26 @@ def _weights(value: Any) -> Any:
     return value if isinstance(value, list) else [int(w) for w in value.tolist()]
 
 
+def _hard_flags(value: Any) -> Any:
+    """Per axis 1 where the range is hard; None (left out) when no axis is."""
+    if value is None or isinstance(value, list):
+        return value
+    return [int(h) for h in value.tolist()] if value.any() else None
+
+
+def _optional_numbers(value: Any) -> Any:
+    """Per axis a stated number or null (NaN = not stated); None (left out) when none is."""
+    if value is None or isinstance(value, list):
+        return value
+    if all(math.isnan(v) for v in value.tolist()):
+        return None
+    return [None if math.isnan(v) else wire_number(v) for v in value.tolist()]
+
+
+def _optional_number(value: Any) -> Any:
+    return None if value is None else wire_number(value)
+
+
 Bound = float | None
 RangeOut = Annotated[
     list[Bound],
@@ -130,6 +150,15 @@ class AxisRuleOut(Out):
     offset: Annotated[float, BeforeValidator(wire_number)]
     tolerance: Annotated[float, BeforeValidator(wire_number)]
     kind: Kind = "position"
+    completion_precision: Annotated[float | None, BeforeValidator(_optional_number)] = Field(
+        default=None,
+        description="How far outside its range [m] or [rad] the axis may end and the step "
+        "still count as complete (left out: the controller's default).",
+    )
+    control_gain: Annotated[float | None, BeforeValidator(_optional_number)] = Field(
+        default=None,
+        description="The rule's proportional gain K_p [1/s] (left out: the controller's default).",
+    )
 
 
 class SourceOut(Out):
@@ -163,6 +192,23 @@ class ChainOut(Out):
     ]
     sources: list[SourceOut]
     priority: int = Field(default=0, description="Hierarchy level, 0 = highest (left out).")
+    hard: Annotated[list[Literal[0, 1]] | None, BeforeValidator(_hard_flags)] = Field(
+        default=None,
+        description="Per axis 1 where the position range is a hard inequality in QP mode "
+        "(the plan's (hard ...)); left out when no axis is hard.",
+    )
+    completion_precisions: Annotated[
+        list[float | None] | None, BeforeValidator(_optional_numbers)
+    ] = Field(
+        default=None,
+        description="Per axis the rules' completion precision [m] or [rad] (null: the "
+        "controller's default); left out when no rule states one.",
+    )
+    control_gains: Annotated[list[float | None] | None, BeforeValidator(_optional_numbers)] = Field(
+        default=None,
+        description="Per axis the rules' gain K_p [1/s] (null: the controller's default); "
+        "left out when no rule states one.",
+    )
 
 
 class ConflictOut(Out):

@@ -42,6 +42,10 @@ RangeWire = Annotated[
     list[Bound], Field(min_length=2, max_length=2, description="[lo, hi]; null = unbounded")
 ]
 SixRanges = Annotated[list[RangeWire], Field(min_length=6, max_length=6)]
+#: Six optional numbers >= 0 (null: the controller's default), one per axis.
+SixOptional = Annotated[
+    list[Annotated[float, Field(ge=0)] | None], Field(min_length=6, max_length=6)
+]
 
 #: The linkage kinds, from the core enum (one place: a new kind needs no edit here).
 LinkageName = Literal[tuple(kind.value for kind in Linkage)]  # type: ignore[valid-type]
@@ -80,6 +84,9 @@ class StepMember(_Strict):
     constraint: int = Field(ge=0, description="Index into `triples` (0-based).")
     priority: int = Field(
         default=0, ge=0, le=16, description="0 = highest; higher runs in the null space."
+    )
+    hard: bool = Field(
+        default=False, description="Its position ranges are hard inequalities in QP mode."
     )
 
 
@@ -161,7 +168,7 @@ class PlanIn(_Strict):
                     tuple(
                         _at_priority(instructions[m], 0)
                         if isinstance(m, int)
-                        else _at_priority(instructions[m.constraint], m.priority)
+                        else _at_priority(instructions[m.constraint], m.priority, m.hard)
                         for m in step.constraints
                     ),
                 )
@@ -188,8 +195,10 @@ def _instruction(triple: list[str | None]) -> NamedInstruction:
     return NamedInstruction(Triple(action, tool, obj), text=text + ")")
 
 
-def _at_priority(instruction: NamedInstruction, priority: int) -> NamedInstruction:
-    return NamedInstruction(instruction.instruction, None, priority, instruction.text)
+def _at_priority(
+    instruction: NamedInstruction, priority: int, hard: bool = False
+) -> NamedInstruction:
+    return NamedInstruction(instruction.instruction, None, priority, instruction.text, hard=hard)
 
 
 class TranslateRequest(PlanIn):
@@ -267,6 +276,14 @@ class RuleWire(_Strict):
     offset: float = Field(description="[m], [rad] or [N].")
     tolerance: float = Field(ge=0, description="[m], [rad] or [N].")
     kind: Literal["position", "force"] = "position"
+    completion_precision: float | None = Field(
+        default=None, ge=0, description="[m] or [rad]; null: the controller's default."
+    )
+    control_gain: float | None = Field(
+        default=None,
+        gt=0,
+        description="K_p [1/s], the range control gain; null: the controller's default.",
+    )
 
     def to_core(self) -> AxisRule:
         return AxisRule(
@@ -275,6 +292,8 @@ class RuleWire(_Strict):
             self.offset,
             self.tolerance,
             CoreRuleKind(self.kind),
+            self.completion_precision,
+            self.control_gain,
         )
 
 
@@ -312,7 +331,21 @@ class ChainWire(_Strict):
     )
     weights: Annotated[list[Weight], Field(min_length=6, max_length=6)]
     priority: int = Field(default=0, ge=0, le=16)
+    hard: Annotated[list[Weight], Field(min_length=6, max_length=6)] | None = Field(
+        default=None,
+        description="1 where the position range is a hard inequality in QP mode (a weighted "
+        "axis only); default: none.",
+    )
     sources: list[SourceWire] = Field(default_factory=list, max_length=256)
+    completion_precisions: SixOptional | None = Field(
+        default=None,
+        description="Per axis, how far outside its range it counts as reached, [m] or [rad]; "
+        "null: the controller's default.",
+    )
+    control_gains: SixOptional | None = Field(
+        default=None,
+        description="Per axis K_p [1/s], the range control gain; null: the controller's default.",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> ChainWire:
@@ -323,6 +356,9 @@ class ChainWire(_Strict):
             for axis, (lo, hi) in zip(axes, ranges or (), strict=False):
                 if lo is not None and hi is not None and lo > hi:
                     raise ValueError(f"{what} of axis {axis!r}: lo {lo} > hi {hi}")
+        for axis, hard, weight in zip(axes, self.hard or (), self.weights, strict=False):
+            if hard and not weight:
+                raise ValueError(f"hard axis {axis!r} has weight 0; a hard range must be weighted")
         return self
 
     def to_core(self) -> LinkageConstraint:
@@ -336,6 +372,9 @@ class ChainWire(_Strict):
             list(self.weights),
             tuple(s.to_core() for s in self.sources),
             self.priority,
+            self.hard,
+            completion_precisions=self.completion_precisions,
+            control_gains=self.control_gains,
         )
 
 
