@@ -32,6 +32,7 @@ from symbolink.core import (
     ConstraintSet,
     ConstraintSource,
     Ignored,
+    Linkage,
     LinkageConstraint,
     Range,
     Relation,
@@ -45,6 +46,55 @@ from symbolink.core.designator import NamedInstruction, Plan
 from .errors import TranslationError
 from .interpret import Context, interpret
 from .snapshot import KnowledgeBase, ObjectInfo, RuleTemplate
+
+
+class _AxisRanges:
+    """The six axes' ranges, weights and per-axis options while an action's rules are applied.
+
+    Plain lists (numpy's per-element access costs more than the arithmetic); arrays at the end.
+    """
+
+    def __init__(self) -> None:
+        self.positions = [[-INF, INF] for _ in range(6)]  # [m] or [rad]
+        self.forces = [[-INF, INF] for _ in range(6)]  # [N] or [N m]
+        self.weights = [0.0] * 6
+        self.hard = [0.0] * 6  # the position ranges of a (hard ...) instruction
+        self.precisions = [math.nan] * 6  # completion precision [m] or [rad]; NaN = default
+        self.gains = [math.nan] * 6  # K_p [1/s]; NaN = default
+
+    def narrow(self, i: int, rule: RuleTemplate, bounds: Range, hard: bool) -> Range | None:
+        """Intersect axis ``i``'s range with ``bounds``; the old range when they do not meet."""
+        target = self.forces if rule.kind is RuleKind.FORCE else self.positions
+        current = Range(target[i][0], target[i][1])
+        merged = current.intersect(bounds)
+        if merged.is_empty:
+            return current
+        target[i] = [merged.lo, merged.hi]
+        self.weights[i] = 1.0
+        if rule.kind is not RuleKind.FORCE:
+            self.hard[i] = float(hard)
+        if rule.completion_precision is not None:  # the strictest stated precision
+            self.precisions[i] = float(np.fmin(self.precisions[i], rule.completion_precision))
+        if rule.control_gain is not None:  # the fastest stated gain
+            self.gains[i] = float(np.fmax(self.gains[i], rule.control_gain))
+        return None
+
+    def constraint(
+        self, linkage: Linkage, tool: str, reference: str, source: ConstraintSource, priority: int
+    ) -> LinkageConstraint:
+        return LinkageConstraint(
+            linkage,
+            tool,
+            reference,
+            np.array(self.positions),
+            np.array(self.forces),
+            np.array(self.weights),
+            (source,),
+            priority,
+            np.array(self.hard),
+            completion_precisions=np.array(self.precisions),
+            control_gains=np.array(self.gains),
+        )
 
 
 def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
@@ -64,55 +114,20 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
     )
     reference = kb.object(constraint.object)
     linkage = reference.linkage
-    # plain lists while rules are applied (numpy's per-element access costs more than the
-    # arithmetic), arrays at the end
-    positions = [[-INF, INF] for _ in range(6)]
-    forces = [[-INF, INF] for _ in range(6)]
-    weights = [0.0] * 6
-    hard = [0.0] * 6  # the position ranges of a (hard ...) instruction
-    precisions = [math.nan] * 6
-    gains = [math.nan] * 6
+    ranges = _AxisRanges()
     compiled: list[AxisRule] = []
     for rule in action.rules:
         if not rule.applies_to(reference):
             continue
-        axis = _axis_on(kb, rule.axis, linkage.axes)
-        if axis is None:
-            raise TranslationError(
-                f"{action.name!r} has a rule on axis {rule.axis!r}, which the "
-                f"{linkage.value} linkage of {reference.name!r} does not have (its axes: "
-                f"{', '.join(linkage.axes)}); relate {tool.name!r} to an object whose "
-                "linkage has that axis",
-                action=action.name,
-                axis=rule.axis,
-                linkage=linkage.value,
-            )
+        axis = _rule_axis(kb, rule, action.name, linkage, tool.name, reference.name)
         offset = _offset(rule, action.name, tool, reference)
-        i = linkage.axes.index(axis)
-        if rule.kind is RuleKind.FORCE:
-            bounds = _range(rule.relation, offset, rule.tolerance, 0.0)
-            target = forces
-        else:
-            extent = kb.axes[axis].extent if axis in kb.axes else None
-            half_sizes = (
-                None if extent is None else (_size(tool, extent) + _size(reference, extent)) / 2
-            )
-            bounds = _range(rule.relation, offset, rule.tolerance, half_sizes)
-            target = positions
-            hard[i] = float(constraint.hard)
-        current = Range(target[i][0], target[i][1])
-        merged = current.intersect(bounds)
-        if merged.is_empty:
+        bounds = _rule_bounds(kb, rule, axis, offset, tool, reference)
+        clash = ranges.narrow(linkage.axes.index(axis), rule, bounds, constraint.hard)
+        if clash is not None:
             raise TranslationError(
                 f"the rules of {action.name!r} contradict each other on axis {axis!r}: "
-                f"{current} and {bounds} do not meet for {tool.name!r} and {reference.name!r}"
+                f"{clash} and {bounds} do not meet for {tool.name!r} and {reference.name!r}"
             )
-        target[i] = [merged.lo, merged.hi]
-        weights[i] = 1.0
-        if rule.completion_precision is not None:
-            precisions[i] = float(np.fmin(precisions[i], rule.completion_precision))
-        if rule.control_gain is not None:
-            gains[i] = float(np.fmax(gains[i], rule.control_gain))
         compiled.append(
             AxisRule(
                 axis,
@@ -124,19 +139,42 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
                 rule.control_gain,
             )
         )
-    return LinkageConstraint(
-        linkage,
-        tool.name,
-        reference.name,
-        np.array(positions),
-        np.array(forces),
-        np.array(weights),
-        (ConstraintSource(constraint, tuple(compiled)),),
-        constraint.priority,
-        np.array(hard),
-        completion_precisions=np.array(precisions),
-        control_gains=np.array(gains),
-    )
+    source = ConstraintSource(constraint, tuple(compiled))
+    return ranges.constraint(linkage, tool.name, reference.name, source, constraint.priority)
+
+
+def _rule_axis(
+    kb: KnowledgeBase, rule: RuleTemplate, action: str, linkage: Linkage, tool: str, reference: str
+) -> str:
+    """The linkage axis a rule's axis names; a :class:`TranslationError` when it has none."""
+    axis = _axis_on(kb, rule.axis, linkage.axes)
+    if axis is None:
+        raise TranslationError(
+            f"{action!r} has a rule on axis {rule.axis!r}, which the "
+            f"{linkage.value} linkage of {reference!r} does not have (its axes: "
+            f"{', '.join(linkage.axes)}); relate {tool!r} to an object whose "
+            "linkage has that axis",
+            action=action,
+            axis=rule.axis,
+            linkage=linkage.value,
+        )
+    return axis
+
+
+def _rule_bounds(
+    kb: KnowledgeBase,
+    rule: RuleTemplate,
+    axis: str,
+    offset: float,
+    tool: ObjectInfo,
+    reference: ObjectInfo,
+) -> Range:
+    """A rule's range on its axis; position ranges of a sized axis count both half sizes."""
+    if rule.kind is RuleKind.FORCE:
+        return _range(rule.relation, offset, rule.tolerance, 0.0)
+    extent = kb.axes[axis].extent if axis in kb.axes else None
+    half_sizes = None if extent is None else (_size(tool, extent) + _size(reference, extent)) / 2
+    return _range(rule.relation, offset, rule.tolerance, half_sizes)
 
 
 def translate_instruction(
