@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -46,6 +47,12 @@ def register(subparsers) -> None:
         "--no-collisions",
         action="store_true",
         help="kinematic only: no collision geometry, no penetration check",
+    )
+    parser.add_argument(
+        "--posture",
+        action="store_true",
+        help="with the controller's posture task for the bundled arm (named scenes only; "
+        "controller/posture.py; off by default: docs/evaluation.md says why)",
     )
     parser.add_argument(
         "--box",
@@ -108,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     from symbolink.evaluation.figures import results_chart
     from symbolink.evaluation.protocol import PAPER_RESULTS, EvaluationError, parse_box
     from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
-    from symbolink.evaluation.scenes import choose_scene, load_choice
+    from symbolink.evaluation.scenes import SCENES, choose_scene, load_choice
     from symbolink.evaluation.table import format_table
 
     config = EvaluationConfig(
@@ -122,6 +129,14 @@ def run(args: argparse.Namespace) -> int:
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
     translation = translate_file(args.plan or bundled_plan(), args)
+    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
+    if args.posture:
+        if choice.posture is None:
+            raise EvaluationError(
+                f"--posture needs a named scene ({', '.join(SCENES)}): the posture is the bundled "
+                f"arm's, and scene {choice.name!r} is a file"
+            )
+        config = dataclasses.replace(config, posture=choice.posture)
     engine = None
     if args.engine == "ray":
         from symbolink.evaluation.ray_engine import RayEngine
@@ -129,7 +144,6 @@ def run(args: argparse.Namespace) -> int:
         engine = RayEngine(args.address, config.jobs)
     elif args.address is not None:
         raise EvaluationError("--address needs --engine ray")
-    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
     robot, scene = load_choice(choice, load_robot(args.robot))
     if args.sweep:
         return _sweep(args, translation, robot, scene, choice, config, engine)

@@ -29,6 +29,7 @@ from .joint_limits import (
     scale_to_velocity_limits,
 )
 from .options import ExecutionOptions
+from .posture import posture_rows
 from .robot_model import RobotModel
 from .solver import (
     TaskLevel,
@@ -55,6 +56,8 @@ class DlsCycle:
         self._inverse_v_max_list = (1.0 / self._v_max).tolist()
         self._inverse_dt = 1.0 / options.dt
         self._damping = options.damping
+        #: the posture task's rows (:mod:`.posture`), below the lowest level's; None: none
+        self.posture = posture_rows(options.posture, robot.nq)
         #: several levels or no damping: the general solver on the stacked arrays
         self.general = len(levels) > 1 or options.damping == 0
         limits = LimitTerms(robot, options)
@@ -63,11 +66,14 @@ class DlsCycle:
         #: one full-speed cycle is longer than the Eq. 4 band: the clamp may act anywhere
         self.clamp_always = limits.clamp_always
 
-    def _task_levels(self, rows: ChainRows) -> list[TaskLevel]:
-        return [
+    def _task_levels(self, rows: ChainRows, q: np.ndarray) -> list[TaskLevel]:
+        levels = [
             TaskLevel(rows.jacobian[a:b], rows.velocity[a:b], rows.weights[a:b])
             for a, b in self.levels
         ]
+        if self.posture is not None and levels:
+            levels[-1] = self.posture.level(levels[-1], q)
+        return levels
 
     def fast(self, q: np.ndarray, rows: ChainRows) -> np.ndarray:
         """q̇ [rad/s] at ``q`` [rad] from the rows of a fast evaluation (fused arithmetic)."""
@@ -77,7 +83,7 @@ class DlsCycle:
             secondary, clamp = self._limit_velocity(values)
         if self.general:
             rows.fill_arrays()
-            qdot = solve(self._task_levels(rows), self.nq, secondary, self._damping)
+            qdot = solve(self._task_levels(rows, q), self.nq, secondary, self._damping)
         else:
             # the one level's rows of weight > 0, A = W J and b = W ẏ, solved through the
             # smaller Gram matrix (solver.solve_rows equals solver.solve here)
@@ -88,6 +94,8 @@ class DlsCycle:
                 target = weights[active] * rows.velocity[active]
             else:
                 matrix, target = rows.batch.rows, rows.batch.targets
+            if self.posture is not None:
+                matrix, target = self.posture.append(matrix, target, q)
             qdot = solve_rows(matrix, target, self._damping, secondary)
         return self._limited(q, qdot, clamp)
 
@@ -153,6 +161,6 @@ class DlsCycle:
     def reference(self, q: np.ndarray, rows: ChainRows) -> np.ndarray:
         """The cycle through the checked reference functions (``fast=False``)."""
         opts = self.options
-        qdot = solve(self._task_levels(rows), self.nq, self.secondary(q), opts.damping)
+        qdot = solve(self._task_levels(rows, q), self.nq, self.secondary(q), opts.damping)
         qdot = scale_to_velocity_limits(qdot, self._v_max)
         return clamp_to_position_limits(q, qdot, self._q_lower, self._q_upper, opts.dt)

@@ -19,6 +19,7 @@ from .parameters import (
     MARGIN_LINEAR,
     DamperParameters,
 )
+from .posture import Posture
 
 #: The controller modes: the paper's dead-zone DLS (default) and the lexicographic QP.
 MODES = ("dls", "qp")
@@ -46,6 +47,8 @@ class ExecutionOptions:
       (lexicographic QP with hard inequalities), see :mod:`.safe_command`.
     * ``collisions``: check the robot's and the scene's shapes and keep distances with the
       velocity dampers of ``dampers`` (:class:`~.collision.DamperParameters`).
+    * ``posture``: a :class:`~.posture.Posture` (soft rows pulling chosen joints towards a
+      posture, below the lowest level's rows, both modes) or None (default: none).
     """
 
     dt: float = 0.005
@@ -70,8 +73,13 @@ class ExecutionOptions:
     mode: str = "dls"
     collisions: bool = True
     dampers: DamperParameters = field(default_factory=DamperParameters)
+    posture: Posture | None = None
 
     def __post_init__(self) -> None:
+        if self.posture is not None and not isinstance(self.posture, Posture):
+            raise ControllerError(
+                f"option posture must be a Posture or None, got {type(self.posture).__name__}"
+            )
         if not isinstance(self.dampers, DamperParameters):
             raise ControllerError(
                 f"option dampers must be a DamperParameters, got {type(self.dampers).__name__}"

@@ -144,6 +144,8 @@ class StepController:
                 (weights[a:b, None] * rows.jacobian[a:b], weights[a:b] * rows.velocity[a:b])
                 for a, b in self.cycle.levels
             ]
+        if self.cycle.posture is not None and levels:  # below the lowest level's rows
+            levels[-1] = self.cycle.posture.append(*levels[-1], q)
         secondary = self.cycle.fast_secondary(q) if self.fast else self.cycle.secondary(q)
         extra = self.hard_ranges.rows(rows) if self.hard_ranges else None
         return self.safety.solve(q, levels, self.options.damping, secondary, self.data, extra)

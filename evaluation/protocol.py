@@ -6,6 +6,7 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
+from symbolink.controller.posture import Posture
 from symbolink.core import SymbolinkError
 
 #: The four steps of SPEC §8, in order.
@@ -86,6 +87,8 @@ class EvaluationConfig:
     ``controllers``: the constraint-based modes to run (``dls``, ``qp``); ``collisions``: check
     the robot's and the scene's shapes (both controllers and the baseline alike); a step fails
     when any shape is inside another by more than ``penetration_limit`` [m] at any cycle.
+    ``posture``: the controller's posture task (:mod:`symbolink.controller.posture`), the same
+    for every constraint-based mode and the pose-based baseline; None = none.
     """
 
     trials: int = 30
@@ -101,6 +104,7 @@ class EvaluationConfig:
     controllers: tuple[str, ...] = ("dls",)
     collisions: bool = True
     penetration_limit: float = 0.001
+    posture: Posture | None = None
 
     def __post_init__(self) -> None:
         if self.trials < 1:

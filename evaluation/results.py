@@ -155,6 +155,7 @@ class Evaluation:
                 "reference": config.reference,
                 "collisions": config.collisions,
                 "penetration_limit_m": config.penetration_limit,
+                "posture": None if config.posture is None else dataclasses.asdict(config.posture),
                 "tool": self.tool,
                 "linkage": self.linkage.value,
                 "pose_targets": targets[config.seed],

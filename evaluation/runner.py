@@ -81,7 +81,9 @@ def _moved(scene: Scene, reference: str, offset: np.ndarray) -> Scene:
 
 
 def _options(config: EvaluationConfig, mode: str, seed: int, **extra) -> ExecutionOptions:
-    return ExecutionOptions(mode=mode, collisions=config.collisions, seed=seed, **extra)
+    return ExecutionOptions(
+        mode=mode, collisions=config.collisions, seed=seed, posture=config.posture, **extra
+    )
 
 
 def _run_steps(

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 from symbolink.controller import RobotModel, Scene, load_scene
+from symbolink.controller.posture import Posture
 
 from .protocol import EvaluationError
 
@@ -100,14 +101,24 @@ MOUNTS = {
 TASK_CONTACTS = (("spatula.blade", "pancake"),)
 
 
+#: The controller's posture task for the bundled 7-joint LWR (:mod:`symbolink.controller.posture`):
+#: the elbow A4 bent 90° (as in the start configuration), the wrist centred in A5 and bent 60°
+#: in A6, away from the wrist singularity (A6 = 0) the start configuration sits in, where the
+#: first cycles otherwise choose the wrist's bend; A1–A3 and A7 free. Weight 0.1, gain 1 /s.
+#: Chosen from the failures of seeds 0–9 (docs/evaluation.md, "Why the approach failed").
+ARM_POSTURE = Posture((None, None, None, -math.pi / 2, 0.0, math.pi / 3, None))
+
+
 @dataclass(frozen=True)
 class SceneChoice:
-    """A named (or file) scene with its default tool mount and the pairs allowed to touch."""
+    """A named (or file) scene with its default tool mount, the pairs allowed to touch and the
+    controller's posture task (named scenes: :data:`ARM_POSTURE`; a file: none)."""
 
     name: str
     file: Path
     mount: ToolMount
     allowed_collisions: tuple[tuple[str, str], ...] = ()
+    posture: Posture | None = None
 
 
 def _bundled(name: str) -> Path:
@@ -138,8 +149,9 @@ def choose_scene(text: str | None, mount: str | None = None) -> SceneChoice:
     chosen = mount or default_mount
     if chosen not in MOUNTS:
         raise EvaluationError(f"unknown tool mount {chosen!r}; known: {', '.join(MOUNTS)}")
-    allowed = TASK_CONTACTS if text in SCENES else ()
-    return SceneChoice(name, path, MOUNTS[chosen], allowed)
+    named = text in SCENES
+    allowed = TASK_CONTACTS if named else ()
+    return SceneChoice(name, path, MOUNTS[chosen], allowed, ARM_POSTURE if named else None)
 
 
 def load_choice(choice: SceneChoice, robot: RobotModel) -> tuple[RobotModel, Scene]:

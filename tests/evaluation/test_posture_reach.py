@@ -1,0 +1,35 @@
+"""The diagnosis of the failed approaches on the paper's scene (docs/evaluation.md): from the
+start configuration's singular wrist (A6 = 0) the controller bends the wrist negatively, and
+with the oven low that branch ends with A6 at its limit; the posture task bends it the other
+way, where the same step is reached."""
+
+from __future__ import annotations
+
+import numpy as np
+from symbolink.controller import ExecutionOptions, start_configuration
+from symbolink.controller.executor import execute_step
+from symbolink.evaluation.protocol import PAPER_BOX
+from symbolink.evaluation.runner import _moved
+from symbolink.evaluation.scenes import ARM_POSTURE, choose_scene, load_choice
+
+
+def test_the_posture_reaches_an_approach_that_ends_at_a_wrist_limit_without_it(
+    pancake_translation, robot
+):
+    mounted, scene = load_choice(choose_scene("paper"), robot)
+    offset = PAPER_BOX.sample(10, 0)[0]  # seed 0, trial 0: the oven 0.18 m below nominal
+    assert offset[2] < -0.15
+    scene = _moved(scene, "oven", offset)
+    approach = pancake_translation.steps[0]
+    q0 = start_configuration(mounted, scene)
+    assert q0[5] == 0.0  # the start's wrist is singular
+    ends = {}
+    for posture in (None, ARM_POSTURE):
+        options = ExecutionOptions(step_timeout=10.0, rank_samples=0, posture=posture)
+        ends[posture] = execute_step(approach, mounted, scene, q0, options)
+    without, with_posture = ends[None], ends[ARM_POSTURE]
+    assert not without.reached
+    assert without.q_end[5] == np.float64(mounted.q_lower[5])  # A6 at its limit
+    assert with_posture.reached
+    assert with_posture.q_end[5] > 0.0  # the other bend of the wrist
+    assert not with_posture.penetrations
