@@ -33,3 +33,16 @@ def test_the_posture_reaches_an_approach_that_ends_at_a_wrist_limit_without_it(
     assert with_posture.reached
     assert with_posture.q_end[5] > 0.0  # the other bend of the wrist
     assert not with_posture.penetrations
+
+
+def test_evaluate_posture_on_a_scene_file_is_a_clear_error(capsys):
+    from symbolink.cli.main import main
+    from symbolink.evaluation.scenes import _bundled
+
+    code = main(
+        ["evaluate", "--scene", str(_bundled("pancake.json")), "--posture", "--trials", "1"]
+    )
+    _, err = capsys.readouterr()
+    assert code == 2
+    assert "Traceback" not in err and err.startswith("symbolink: ")
+    assert "--posture needs a named scene (paper, onaxis)" in err and "'pancake' is a file" in err

@@ -1,0 +1,137 @@
+"""Is a step of a Table I trial reachable at all? A search for a configuration that passes the
+step's completion test without a collision, independent of the controller.
+
+For each trial (seed, index) of the paper's scene and box, bounded least squares
+(``scipy.optimize.least_squares``; scipy comes with qpsolvers; joint limits as bounds)
+minimises, from several starts, the step's range violations beyond ``--tolerance`` × the
+completion tolerance (0.015 m, 0.05 rad) on its weighted axes, plus 3 × how far each checked
+pair is below its damper's safety distance (less 0.5 mm). A best maximum residual below 1e-4
+is a configuration the step accepts. The search is local, so "none found" is evidence, not
+proof (docs/evaluation.md gives the cases where a controller reached a step the search did
+not). Starts: four configurations that solved the approach on other trials, then ``--starts``
+uniform random ones (seeded).
+
+    .venv/bin/python scripts/reach_feasibility.py --step under --trials 0,0 5,2 --starts 24
+
+prints one line per trial: seed, index, step, the best residual [m or rad], FOUND or none, the
+best configuration [deg]. Minutes per trial on a loaded 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import least_squares
+from symbolink.cli.common import bundled_plan, translate_file
+from symbolink.controller import ExecutionOptions, StepController, load_robot
+from symbolink.evaluation.protocol import PAPER_BOX
+from symbolink.evaluation.runner import _moved
+from symbolink.evaluation.scenes import choose_scene, load_choice
+
+#: configurations [deg] that solved the approach at low ovens (found by this search)
+KNOWN = (
+    (-83, 90, 70, -45, 11, 112, -82),
+    (118, -88, -111, -16, 16, 120, -58),
+    (-70, 103, 130, -31, -38, 120, -52),
+    (-80, 89, -108, 41, -170, 112, -75),
+)
+COMPLETION = (0.015, 0.05)  # [m], [rad]: the completion test's tolerances
+
+
+def _trial(text: str) -> tuple[int, int]:
+    try:
+        seed, index = (int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"a trial is SEED,INDEX (e.g. 0,3), got {text!r}"
+        ) from None
+    if seed < 0 or not 0 <= index < 10:
+        raise argparse.ArgumentTypeError(f"seed must be >= 0 and index in 0..9, got {text!r}")
+    return seed, index
+
+
+def _residual(controller: StepController, robot, tolerance: float):
+    dampers = controller.safety.dampers
+    data = robot.model.createData()
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        parts = []
+        for chain, state in zip(controller.chains, controller.evaluate(q), strict=True):
+            spec = chain.task.spec
+            finite = np.isfinite(spec.lo) & np.isfinite(spec.hi)
+            middle = np.where(
+                finite, (spec.lo + spec.hi) / 2, np.where(np.isfinite(spec.lo), spec.lo, spec.hi)
+            )
+            middle = np.nan_to_num(middle)
+            values = np.where(
+                spec.angular,
+                middle + (state.values - middle + np.pi) % (2 * np.pi) - np.pi,
+                state.values,
+            )
+            slack = tolerance * np.where(spec.angular, COMPLETION[1], COMPLETION[0])
+            outside = np.maximum(spec.lo - slack - values, 0) + np.maximum(
+                values - spec.hi - slack, 0
+            )
+            parts.append(np.where(chain.task.importance > 0, outside, 0.0))
+        if dampers is not None:
+            pin.forwardKinematics(robot.model, data, q)
+            distances = dampers.measure(data)
+            parts.append(3 * np.maximum(dampers.collisions.safety - 0.0005 - distances, 0))
+        return np.concatenate(parts)
+
+    return residual
+
+
+def search(seed: int, index: int, step: int, starts: int, tolerance: float):
+    """The best (residual, configuration) for step ``step`` of trial ``index`` of ``seed``."""
+    translation = translate_file(bundled_plan(), argparse.Namespace(ontology=None))
+    robot, scene = load_choice(choose_scene("paper"), load_robot(None))
+    scene = _moved(scene, "oven", PAPER_BOX.sample(10, seed)[index])
+    controller = StepController(
+        translation.steps[step], robot, scene, ExecutionOptions(rank_samples=0)
+    )
+    residual = _residual(controller, robot, tolerance)
+    lower, upper = robot.q_lower, robot.q_upper
+    rng = np.random.default_rng(0)
+    candidates = [np.radians(np.array(k, dtype=float)) for k in KNOWN]
+    candidates += [rng.uniform(lower + 0.02, upper - 0.02) for _ in range(starts)]
+    best = (np.inf, candidates[0])
+    for q0 in candidates:
+        result = least_squares(
+            residual, np.clip(q0, lower, upper), bounds=(lower, upper), max_nfev=300, diff_step=1e-4
+        )
+        cost = float(np.abs(result.fun).max())
+        if cost < best[0]:
+            best = (cost, result.x)
+        if cost < 1e-4:
+            break
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--step", choices=("approach", "under"), default="under")
+    parser.add_argument("--trials", nargs="+", type=_trial, required=True, metavar="SEED,INDEX")
+    parser.add_argument("--starts", type=int, default=24, help="random starts (default 24)")
+    parser.add_argument(
+        "--tolerance", type=float, default=1.0, help="x the completion tolerance (default 1)"
+    )
+    args = parser.parse_args(argv)
+    if args.starts < 0 or not 0 < args.tolerance <= 1:
+        parser.error("--starts must be >= 0 and --tolerance in (0, 1]")
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    step = ("approach", "under").index(args.step)
+    for seed, index in args.trials:
+        cost, q = search(seed, index, step, args.starts, args.tolerance)
+        verdict = "FOUND" if cost < 1e-4 else "none"
+        degrees = np.round(np.degrees(q)).astype(int).tolist()
+        print(f"{seed} {index} {args.step} {cost:.4f} {verdict} {degrees}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
