@@ -73,6 +73,8 @@ figures: $(STAMP)
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 \
 		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
+		--controller both --trials 8 --json docs/results/table1_cube.json
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt
