@@ -75,6 +75,8 @@ figures: $(STAMP)
 		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
 		--controller both --trials 8 --json docs/results/table1_cube.json
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --controller both --seeds 5 \
+		--trials 10 --posture --json docs/results/table1_posture.json
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

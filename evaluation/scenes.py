@@ -105,7 +105,8 @@ TASK_CONTACTS = (("spatula.blade", "pancake"),)
 #: the elbow A4 bent 90° (as in the start configuration), the wrist centred in A5 and bent 60°
 #: in A6, away from the wrist singularity (A6 = 0) the start configuration sits in, where the
 #: first cycles otherwise choose the wrist's bend; A1–A3 and A7 free. Weight 0.1, gain 1 /s.
-#: Chosen from the failures of seeds 0–9 (docs/evaluation.md, "Why the approach failed").
+#: Chosen from the failures of seeds 0–9 (docs/evaluation.md, "Why the approach and the under
+#: step fail"); not used by the tables (it breaks the flip), only with --posture.
 ARM_POSTURE = Posture((None, None, None, -math.pi / 2, 0.0, math.pi / 3, None))
 
 
