@@ -75,6 +75,10 @@ figures: $(STAMP)
 		--json docs/results/table1_paper_box.json --plot docs/figures/table1_paper_box.png
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 \
 		--json docs/results/mount_sweep.json --plot docs/figures/mount_sweep.png
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
+		--controller both --trials 8 --json docs/results/table1_cube.json
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --controller both --seeds 5 \
+		--trials 10 --posture --json docs/results/table1_posture.json
 	# the physics comparison of the paper's plan and the one written for physics (seed 0, 8 trials)
 	$(PHYSICS_RUN) --json docs/results/physics_paper_plan_seed0.json
 	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --json docs/results/physics_physical_plan_seed0.json
