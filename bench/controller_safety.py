@@ -462,7 +462,8 @@ def run(
         "features": dict(sorted(features.items())),
         "elapsed_s": round(elapsed, 1),
     }
-    log(f"{runs} random cases (seed {seed}), {cycles} checked commands, {elapsed:.1f} s")
+    cases = f"cases {skip}-{runs - 1}" if skip else "cases"
+    log(f"{runs - skip} random {cases} (seed {seed}), {cycles} checked commands, {elapsed:.1f} s")
     for key, count in summary["violations"].items():
         log(f"{'violations: ' + key:40} {count:8d}")
     log(f"{'non-finite (NaN)':40} {nan:8d}")
