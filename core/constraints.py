@@ -96,21 +96,33 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     return array
 
 
+#: Six unstated per-axis options (read-only, shared): the controller's defaults everywhere.
+_UNSTATED = _frozen(np.full(6, np.nan))
+
+
 def _per_axis(name: str, values: object, *, positive: bool) -> np.ndarray:
     """Six optional numbers (NaN or None = the controller's default) as a read-only array;
     stated values must be finite and >= 0 (> 0 when ``positive``)."""
     if values is None:
-        return _frozen(np.full(6, np.nan))
+        return _UNSTATED
     try:
-        array = np.array([np.nan if v is None else v for v in values], dtype=float)  # type: ignore[union-attr]
+        if isinstance(values, np.ndarray) and values.dtype.kind == "f":
+            array = np.array(values, dtype=float)
+        else:
+            array = np.array([np.nan if v is None else v for v in values], dtype=float)  # type: ignore[union-attr]
     except (TypeError, ValueError):
         raise ConstraintError(f"{name} must be six numbers or nulls, got {values!r}") from None
+    if array.shape != (6,):
+        raise ConstraintError(f"{name} must be six numbers or nulls, got {values!r}")
     stated = array[~np.isnan(array)]
-    if array.shape != (6,) or not np.isfinite(stated).all() or (stated < 0).any():
+    if stated.size == 0:
+        return _UNSTATED
+    if not np.isfinite(stated).all() or (stated < 0).any():
         raise ConstraintError(f"{name} must be six finite numbers >= 0 or nulls, got {values!r}")
     if positive and (stated == 0).any():
         raise ConstraintError(f"{name} must be > 0 where stated, got {values!r}")
-    return _frozen(array)
+    array.setflags(write=False)
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,7 +161,7 @@ class LinkageConstraint:
         forces = _frozen(self.forces)
         weights = _frozen(self.weights)
         hard = _frozen(np.zeros(6) if self.hard is None else self.hard)
-        if hard.shape != (6,) or not np.isin(hard, (0.0, 1.0)).all():
+        if hard.shape != (6,) or not ((hard == 0.0) | (hard == 1.0)).all():
             raise ConstraintError(f"hard must be six 0/1 values, got {hard.tolist()}")
         if (hard > weights).any():
             raise ConstraintError("hard axes must be weighted (weight 1)")

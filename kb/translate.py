@@ -82,6 +82,7 @@ class _AxisRanges:
     def constraint(
         self, linkage: Linkage, tool: str, reference: str, source: ConstraintSource, priority: int
     ) -> LinkageConstraint:
+        # None where nothing is stated: the defaults, without the arrays' work
         return LinkageConstraint(
             linkage,
             tool,
@@ -91,10 +92,14 @@ class _AxisRanges:
             np.array(self.weights),
             (source,),
             priority,
-            np.array(self.hard),
-            completion_precisions=np.array(self.precisions),
-            control_gains=np.array(self.gains),
+            np.array(self.hard) if any(self.hard) else None,
+            completion_precisions=None if _unstated(self.precisions) else self.precisions,
+            control_gains=None if _unstated(self.gains) else self.gains,
         )
+
+
+def _unstated(values: list[float]) -> bool:
+    return all(math.isnan(v) for v in values)
 
 
 def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
