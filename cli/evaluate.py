@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import os
@@ -21,6 +22,22 @@ def register(subparsers) -> None:
         "controller and once with the pose-based baseline; successes per step beside the "
         "paper's numbers. Deterministic for a given seed (docs/evaluation.md).",
     )
+    _add_protocol_arguments(parser)
+    _add_running_arguments(parser)
+    parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
+    parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_execution_options(parser)
+    for action in parser._actions:  # --scene here also takes a name (evaluation/scenes.py)
+        if action.dest == "scene":
+            action.type = str
+            action.metavar = "NAME|FILE"
+            action.help = "paper (default: the authors' set-up), onaxis, or a scene JSON file"
+    parser.set_defaults(func=run)
+
+
+def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
+    """What is evaluated: plan, trials and seeds, mount, controller, box."""
     parser.add_argument("--plan", type=Path, default=None, help="plan (default: pancake plan)")
     parser.add_argument("--trials", type=int, default=30, help="random oven poses (default 30)")
     parser.add_argument("--seed", type=int, default=0, help="first random seed (default 0)")
@@ -60,6 +77,10 @@ def register(subparsers) -> None:
         help="where the oven is drawn: 'paper' (0.3,0.3,0.4), 'released' (0.4,0.4,0.3 shifted "
         "0.1 m forward and 0.15 m up), 'X,Y,Z' or 'X,Y,Z@OX,OY,OZ' in metres",
     )
+
+
+def _add_running_arguments(parser: argparse.ArgumentParser) -> None:
+    """How it runs: workers, physics replay, engine, sweep."""
     parser.add_argument(
         "--jobs",
         type=int,
@@ -98,25 +119,52 @@ def register(subparsers) -> None:
         help="instead of one table: every tool mount x the boxes paper, released and a 0.6 m "
         "cube (--box is ignored); --json and --plot get the sweep",
     )
-    parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results")
-    parser.add_argument("--plot", type=Path, default=None, metavar="FILE.png", help="bar chart")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_execution_options(parser)
-    for action in parser._actions:  # --scene here also takes a name (evaluation/scenes.py)
-        if action.dest == "scene":
-            action.type = str
-            action.metavar = "NAME|FILE"
-            action.help = "paper (default: the authors' set-up), onaxis, or a scene JSON file"
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from symbolink.controller import load_robot
-    from symbolink.evaluation.figures import results_chart
-    from symbolink.evaluation.protocol import PAPER_RESULTS, EvaluationError, parse_box
-    from symbolink.evaluation.runner import EvaluationConfig, run_evaluation
-    from symbolink.evaluation.scenes import SCENES, choose_scene, load_choice
+    from symbolink.evaluation.protocol import EvaluationError
+    from symbolink.evaluation.runner import run_evaluation
+    from symbolink.evaluation.scenes import choose_scene, load_choice
     from symbolink.evaluation.table import format_table
+
+    translation = translate_file(args.plan or bundled_plan(), args)
+    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
+    config = _config(args, choice)
+    engine = None
+    if args.engine == "ray":
+        from symbolink.evaluation.ray_engine import RayEngine
+
+        engine = RayEngine(args.address, config.jobs)
+    elif args.address is not None:
+        raise EvaluationError("--address needs --engine ray")
+    robot, scene = load_choice(choice, load_robot(args.robot))
+    if args.sweep:
+        return _sweep(args, translation, robot, scene, choice, config, engine)
+    with _progress_bar(args, config.trials * config.seeds) as progress:
+        evaluation = run_evaluation(
+            translation,
+            robot,
+            scene,
+            config,
+            progress,
+            scene_name=choice.name,
+            tool_mount=choice.mount.to_wire(robot),
+            engine=engine,
+        )
+    sys.stdout.write(format_table(evaluation))
+    _write_results(args, evaluation)
+    if args.physics_plot:
+        _physics_plot(args.physics_plot, translation, robot, scene, choice, config)
+    return EXIT_OK
+
+
+def _config(args: argparse.Namespace, choice):
+    """The evaluation's protocol settings from the command line (``--posture`` needs a named
+    scene: the posture is the bundled arm's)."""
+    from symbolink.evaluation.protocol import EvaluationError, parse_box
+    from symbolink.evaluation.runner import EvaluationConfig
+    from symbolink.evaluation.scenes import SCENES
 
     config = EvaluationConfig(
         trials=args.trials,
@@ -128,55 +176,45 @@ def run(args: argparse.Namespace) -> int:
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
     )
-    translation = translate_file(args.plan or bundled_plan(), args)
-    choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
-    if args.posture:
-        if choice.posture is None:
-            raise EvaluationError(
-                f"--posture needs a named scene ({', '.join(SCENES)}): the posture is the bundled "
-                f"arm's, and scene {choice.name!r} is a file"
-            )
-        config = dataclasses.replace(config, posture=choice.posture)
-    engine = None
-    if args.engine == "ray":
-        from symbolink.evaluation.ray_engine import RayEngine
+    if not args.posture:
+        return config
+    if choice.posture is None:
+        raise EvaluationError(
+            f"--posture needs a named scene ({', '.join(SCENES)}): the posture is the bundled "
+            f"arm's, and scene {choice.name!r} is a file"
+        )
+    return dataclasses.replace(config, posture=choice.posture)
 
-        engine = RayEngine(args.address, config.jobs)
-    elif args.address is not None:
-        raise EvaluationError("--address needs --engine ray")
-    robot, scene = load_choice(choice, load_robot(args.robot))
-    if args.sweep:
-        return _sweep(args, translation, robot, scene, choice, config, engine)
-    bar = None
+
+@contextlib.contextmanager
+def _progress_bar(args: argparse.Namespace, total: int):
+    """A ``progress(done, total)`` callback drawing a bar on stderr (tqdm, an optional
+    dependency: without it, or with ``--no-progress``, no bar)."""
+    tqdm = None
     if not args.no_progress:
-        try:  # an optional dependency (symbolink[plots]): without it, no progress bar
+        try:  # symbolink[plots]
             from tqdm import tqdm
         except ImportError:
             tqdm = None
-        if tqdm is not None:
-            bar = tqdm(
-                total=config.trials * config.seeds, unit="trial", file=sys.stderr, leave=False
-            )
+    bar = None if tqdm is None else tqdm(total=total, unit="trial", file=sys.stderr, leave=False)
 
     def progress(done: int, total: int) -> None:
         if bar is not None:
             bar.update(done - bar.n)
 
     try:
-        evaluation = run_evaluation(
-            translation,
-            robot,
-            scene,
-            config,
-            progress,
-            scene_name=choice.name,
-            tool_mount=choice.mount.to_wire(robot),
-            engine=engine,
-        )
+        yield progress
     finally:
         if bar is not None:
             bar.close()
-    sys.stdout.write(format_table(evaluation))
+
+
+def _write_results(args: argparse.Namespace, evaluation) -> None:
+    """``--json`` (written atomically) and ``--plot`` (the paper's bars beside ours)."""
+    from symbolink.evaluation.figures import results_chart
+    from symbolink.evaluation.protocol import PAPER_RESULTS
+    from symbolink.evaluation.table import format_table
+
     if args.json:
         _write_atomically(args.json, json.dumps(evaluation.to_wire(), indent=2) + "\n")
         print(f"json: {args.json}")
@@ -191,24 +229,26 @@ def run(args: argparse.Namespace) -> int:
             intervals={c: evaluation.intervals(c) for c in ("constraint", "pose")},
         )
         print(f"plot: {args.plot}")
-    if args.physics_plot:
-        from symbolink.evaluation.physics_figure import nominal_replay, physics_frames_figure
 
-        result, reached = nominal_replay(
-            translation, robot, scene, mode=config.controllers[0], collisions=config.collisions
-        )
-        steps = ", ".join(f"{k} {'ok' if v else 'failed'}" for k, v in reached.items())
-        verdict = "flipped" if result.flipped else "not flipped"
-        physics_frames_figure(
-            args.physics_plot,
-            result,
-            scene,
-            f"MuJoCo replay at the nominal oven pose ({choice.name}, mount "
-            f"{choice.mount.name}{'' if config.collisions else ', collision avoidance off'}): "
-            f"{steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
-        )
-        print(f"physics plot: {args.physics_plot}")
-    return EXIT_OK
+
+def _physics_plot(path: Path, translation, robot, scene, choice, config) -> None:
+    """The MuJoCo replay of the nominal oven pose, frame by frame, with its verdict."""
+    from symbolink.evaluation.physics_figure import nominal_replay, physics_frames_figure
+
+    result, reached = nominal_replay(
+        translation, robot, scene, mode=config.controllers[0], collisions=config.collisions
+    )
+    steps = ", ".join(f"{k} {'ok' if v else 'failed'}" for k, v in reached.items())
+    verdict = "flipped" if result.flipped else "not flipped"
+    physics_frames_figure(
+        path,
+        result,
+        scene,
+        f"MuJoCo replay at the nominal oven pose ({choice.name}, mount "
+        f"{choice.mount.name}{'' if config.collisions else ', collision avoidance off'}): "
+        f"{steps}; pancake {verdict}, final n_z = {result.normal_z:+.2f}",
+    )
+    print(f"physics plot: {path}")
 
 
 def _sweep(args, translation, base_robot, scene, choice, config, engine) -> int:
