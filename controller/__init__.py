@@ -18,15 +18,15 @@ _EXPORTS = {
     "load_panda": "robot_model",
     "bundled_urdf_path": "robot_model",
     "example_robot_data_urdf": "robot_model",
-    "Pose": "scene",
+    "Pose": "pose",
     "Scene": "scene",
     "SceneObject": "scene",
     "Shape": "scene",
     "ContactSurface": "scene",
-    "load_scene": "scene",
-    "scene_from_dict": "scene",
-    "scene_from_text": "scene",
-    "bundled_scene_path": "scene",
+    "load_scene": "scene_file",
+    "scene_from_dict": "scene_file",
+    "scene_from_text": "scene_file",
+    "bundled_scene_path": "scene_file",
     "SpringContact": "contact",
     "StepMonitor": "monitoring",
     "MonitorEvent": "monitoring",
@@ -112,17 +112,8 @@ if TYPE_CHECKING:  # pragma: no cover
         load_robot,
     )
     from .run import execute, execute_step, start_configuration
-    from .scene import (
-        ContactSurface,
-        Pose,
-        Scene,
-        SceneObject,
-        Shape,
-        bundled_scene_path,
-        load_scene,
-        scene_from_dict,
-        scene_from_text,
-    )
+    from .scene import ContactSurface, Pose, Scene, SceneObject, Shape
+    from .scene_file import bundled_scene_path, load_scene, scene_from_dict, scene_from_text
     from .step_controller import StepController
 
 

@@ -151,7 +151,7 @@ class Runtime:
 
     def scene(self, inline: dict[str, Any] | None) -> Scene:
         """The inline scene, or the bundled one (loaded once)."""
-        from symbolink.controller.scene import load_scene, scene_from_dict
+        from symbolink.controller.scene_file import load_scene, scene_from_dict
 
         if inline is not None:
             return scene_from_dict(inline, source="<request>")

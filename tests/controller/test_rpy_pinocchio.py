@@ -2,7 +2,7 @@
 angles and near the gimbal lock (roll = ±π/2).
 
 Both keep their own formulas, with the reasons in their docstrings (``Pose.from_rpy`` in
-controller/scene.py: the URDF convention, rpyToMatrix's to the last bits; the linkage kernels,
+controller/pose.py: the URDF convention, rpyToMatrix's to the last bits; the linkage kernels,
 controller/linkages/base.py: five plain floats per control cycle). The kernels' orientation is
 ``R_B_T = Rz(pitch) Ry(roll) Rx(yaw)``, Pinocchio's ``Rz(y) Ry(p) Rx(r)`` with
 (r, p, y) = (yaw, roll, pitch).

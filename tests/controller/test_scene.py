@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from symbolink.controller import Pose, SceneError, load_scene, scene_from_dict
-from symbolink.controller.scene import bundled_scene_path
+from symbolink.controller.scene_file import bundled_scene_path
 
 
 def _minimal(**objects):

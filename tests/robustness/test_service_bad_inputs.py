@@ -19,7 +19,7 @@ from typing import Any
 import pytest
 from service_fixtures import assert_problem, client_for, small_settings
 from symbolink.controller.robot_model import bundled_urdf_path
-from symbolink.controller.scene import bundled_scene_path
+from symbolink.controller.scene_file import bundled_scene_path
 
 JSON = {"content-type": "application/json"}
 

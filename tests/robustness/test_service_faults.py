@@ -40,7 +40,7 @@ from service_fixtures import (
     wait_for,
     with_phrase,
 )
-from symbolink.controller.scene import bundled_scene_path
+from symbolink.controller.scene_file import bundled_scene_path
 
 LIFT = {"triples": [["lift", "spatula"]]}
 WATCH_INTERVAL = "0.2"

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 from service_fixtures import assert_problem, client_for, small_settings
-from symbolink.controller.scene import bundled_scene_path
+from symbolink.controller.scene_file import bundled_scene_path
 
 JSON = {"content-type": "application/json"}
 FAST = {"dt": 0.05, "step_timeout": 0.5, "rank_samples": 0}
