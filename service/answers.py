@@ -74,6 +74,22 @@ class Out(BaseModel):
         return write_json(cls.model_validate(obj))
 
 
+class MappedOut(Out):
+    """An answer model whose JSON differs in shape from its core object's attributes: the
+    object is turned into this model's dict by :meth:`mapped` (one mapping per type); a dict
+    passes as it is."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_core_object(cls, value: Any) -> Any:
+        return value if isinstance(value, dict) else cls.mapped(value)
+
+    @classmethod
+    def mapped(cls, value: Any) -> dict[str, Any]:
+        """``value`` (a core object) as this model's members."""
+        raise NotImplementedError(f"{cls.__name__} names no mapping of {type(value).__name__}")
+
+
 _INF = math.inf
 
 
@@ -211,7 +227,7 @@ class ChainOut(Out):
     )
 
 
-class ConflictOut(Out):
+class ConflictOut(MappedOut):
     """Two constraints of one chain both weight ``axis`` and their ranges do not meet."""
 
     axis: str
@@ -220,11 +236,8 @@ class ConflictOut(Out):
     constraints: list[list[str]] = Field(description="The labels behind each of the two ranges.")
     message: str
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_conflict(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         return {
             "axis": value.axis,
             "kind": value.what,
@@ -268,7 +281,7 @@ class TranslationOut(Out):
 
 
 # -- /v1/check ----------------------------------------------------------------------------------
-class RankOut(Out):
+class RankOut(MappedOut):
     """The rank test of two chains on different reference objects over ``samples`` robot
     configurations: ``conflict`` (put them in a hierarchy), ``orthogonal`` (never interfere)."""
 
@@ -278,11 +291,8 @@ class RankOut(Out):
     orthogonal: bool
     samples: int
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_finding(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         return {
             "chains": [value.first, value.second],
             "conflict": value.conflict,

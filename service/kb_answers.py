@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field
 
-from .answers import Kind, ModeName, Out
+from .answers import Kind, MappedOut, ModeName, Out
 from .models import LinkageName
 
 
@@ -32,7 +32,7 @@ class PhraseOut(Out):
     mode: ModeName
 
 
-class ActionOut(Out):
+class ActionOut(MappedOut):
     """An action: its rules, position or force kind, default object, phrases, classes."""
 
     name: str
@@ -42,11 +42,8 @@ class ActionOut(Out):
     phrases: list[PhraseOut]
     classes: list[str]
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_action(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         return {
             "name": value.name,
             "kind": "force" if value.is_force else "position",
@@ -57,7 +54,7 @@ class ActionOut(Out):
         }
 
 
-class ObjectOut(Out):
+class ObjectOut(MappedOut):
     """An object or part: classes, alignments, linkage, sizes [m], parts."""
 
     name: str
@@ -69,11 +66,8 @@ class ObjectOut(Out):
     parts: dict[str, str]
     part_of: str | None
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_object(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         sizes = dict(value.sizes) or {
             k: getattr(value, k)
             for k in ("length", "width", "height", "radius")
@@ -124,7 +118,7 @@ def _snapshot(value: Any) -> dict[str, Any]:
     }
 
 
-class KnowledgeInfoOut(Out):
+class KnowledgeInfoOut(MappedOut):
     """The serving snapshot: digest, source file, when and why it was loaded, counts."""
 
     digest: str
@@ -133,10 +127,9 @@ class KnowledgeInfoOut(Out):
     trigger: str
     stats: dict[str, int]
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_snapshot(cls, value: Any) -> Any:
-        return value if isinstance(value, dict) else _snapshot(value)
+    def mapped(cls, value: Any) -> dict[str, Any]:
+        return _snapshot(value)
 
 
 class ReloadOut(KnowledgeInfoOut):
@@ -153,7 +146,7 @@ class ReloadOut(KnowledgeInfoOut):
         return cls(**info, previous_digest=before, changed=before != info["digest"])
 
 
-class LoadAttemptOut(Out):
+class LoadAttemptOut(MappedOut):
     """A load attempt (startup, api or watch); a failed one with the error's title, message
     and details."""
 
@@ -165,11 +158,8 @@ class LoadAttemptOut(Out):
     title: str | None = Field(default=None, description="When not `ok`.")
     details: dict[str, Any] | None = Field(default=None, description="When not `ok`.")
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_attempt(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         wire = {"at": value.at, "trigger": value.trigger, "ok": value.ok, "digest": value.digest}
         if not value.ok:
             wire.update(error=value.error, title=value.title, details=value.details)

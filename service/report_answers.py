@@ -12,10 +12,10 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import BeforeValidator, ConfigDict, Field
 
 from . import examples
-from .answers import ConflictOut, IgnoredOut, ModeName, Out, RangeOut, RankOut
+from .answers import ConflictOut, IgnoredOut, MappedOut, ModeName, Out, RangeOut, RankOut
 
 
 def _vector(value: Any) -> Any:
@@ -87,18 +87,15 @@ class PairDistanceOut(Out):
     safety_distance: float
 
 
-class PenetrationOut(Out):
+class PenetrationOut(MappedOut):
     """Shape ``pair[0]`` was inside ``pair[1]`` by up to ``depth`` [m] from ``time`` [s]."""
 
     pair: Pair
     depth: float
     time: float
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_report(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         return {"pair": [value.first, value.second], "depth": value.depth, "time": value.time}
 
 
@@ -107,18 +104,15 @@ class ChainSamplesOut(Out):
     values: list[Vector] = Field(description="Per sample, the chain's six axis values.")
 
 
-class TrajectoryOut(Out):
+class TrajectoryOut(MappedOut):
     """Samples of a step: ``times`` [s], ``q`` one row of joint values per sample."""
 
     times: Vector
     q: list[Vector]
     chains: list[ChainSamplesOut]
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_trajectory(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         return {
             "times": value.times,
             "q": list(value.q),

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field
 
-from .answers import Out
+from .answers import MappedOut, Out
 from .models import Name, PlanIn, _Strict
 
 #: Most configurations one ``POST /v1/scene/poses`` turns into link poses.
@@ -44,7 +44,7 @@ def _optional(description: str) -> Any:
     return Field(default=None, description=description)
 
 
-class ShapeOut(Out):
+class ShapeOut(MappedOut):
     """A link's or object's shape, sizes [m]: `cylinder` (radius; length along z for a link,
     height for an object), `box` (size x, y, z), `sphere` (radius), `capsule` (radius, length)
     or `other` (a mesh: `type`, not drawn)."""
@@ -56,11 +56,8 @@ class ShapeOut(Out):
     size: list[float] | None = _optional("[m] edge lengths x, y, z.")
     type: str | None = _optional("The geometry's type (`other`).")
 
-    @model_validator(mode="before")
     @classmethod
-    def _of_shape(cls, value: Any) -> Any:
-        if isinstance(value, dict):
-            return value
+    def mapped(cls, value: Any) -> dict[str, Any]:
         # A scene object's Shape (controller/scene.py): only the sizes of its kind.
         if value.kind == "cylinder":
             return {"kind": "cylinder", "radius": value.radius, "height": value.height}
