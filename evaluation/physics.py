@@ -137,13 +137,7 @@ def replay(
             next_frame += frame_every
     rotation = data.xmat[pancake_body].reshape(3, 3)
     centre = data.xpos[pancake_body].copy()
-    oven = scene.object_pose("oven").translation
-    oven_shape = scene.objects["oven"].shape
-    top = oven[2] + oven_shape.height / 2
-    on_oven = bool(
-        np.hypot(*(centre[:2] - oven[:2])) <= oven_shape.radius
-        and top - 0.005 <= centre[2] <= top + params.on_oven_height
-    )
+    on_oven = resting_on_oven(scene, centre, params)
     normal_z = float(rotation[2, 2])
     return PhysicsResult(
         normal_z < 0 and on_oven,
@@ -151,6 +145,18 @@ def replay(
         tuple(float(v) for v in centre),  # type: ignore[arg-type]
         on_oven,
         tuple(frames),
+    )
+
+
+def resting_on_oven(scene: Scene, centre: np.ndarray, params: PhysicsParameters) -> bool:
+    """Whether a pancake centred at ``centre`` [m, world] lies on the oven: within the oven's
+    radius of its axis and between 5 mm below and ``params.on_oven_height`` above its top."""
+    oven = scene.object_pose("oven").translation
+    shape = scene.objects["oven"].shape
+    top = oven[2] + shape.height / 2
+    return bool(
+        np.hypot(*(centre[:2] - oven[:2])) <= shape.radius
+        and top - 0.005 <= centre[2] <= top + params.on_oven_height
     )
 
 

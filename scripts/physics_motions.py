@@ -32,6 +32,48 @@ def _rx(a: float) -> np.ndarray:
     return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
+def simulate(scene, command, duration, moments=(), frames=None, params=None):
+    """Drive the replay's blade along ``command(t) -> (position [m], rotation)`` for
+    ``duration`` [s] in the MuJoCo model of ``evaluation/physics.py`` (nominal pose, no arm);
+    returns the pancake's final normal z, whether it rests on the oven, and its position [m] at
+    each of ``moments`` ((name, time [s]) pairs). ``frames`` (a list) gets a snapshot every
+    0.1 s for a figure."""
+    import mujoco
+    from symbolink.evaluation.physics import (
+        PhysicsParameters,
+        _mjcf,
+        _quaternion_wxyz,
+        resting_on_oven,
+        snapshot_frame,
+    )
+
+    params = params or PhysicsParameters()
+    model = mujoco.MjModel.from_xml_string(_mjcf(scene, BLADE, params))
+    data = mujoco.MjData(model)
+    blade = model.body("blade").id
+    address = model.jnt_qposadr[model.body_jntadr[blade]]
+    body = model.body("pancake").id
+    position, rotation = command(0.0)
+    data.mocap_pos[0], data.mocap_quat[0] = position, _quaternion_wxyz(rotation)
+    data.qpos[address : address + 3] = position
+    data.qpos[address + 3 : address + 7] = data.mocap_quat[0]
+    mujoco.mj_forward(model, data)
+    seen = {}
+    next_frame = 0.0
+    while data.time < duration:
+        position, rotation = command(data.time)
+        data.mocap_pos[0], data.mocap_quat[0] = position, _quaternion_wxyz(rotation)
+        mujoco.mj_step(model, data)
+        for name, moment in moments:
+            if name not in seen and data.time >= moment:
+                seen[name] = data.xpos[body].round(3).tolist()
+        if frames is not None and next_frame <= data.time <= duration - params.settle + 0.6:
+            next_frame += 0.1
+            frames.append(snapshot_frame(data, blade, body))
+    normal_z = float(data.xmat[body][8])
+    return normal_z, resting_on_oven(scene, data.xpos[body], params), seen
+
+
 def run(
     scene,
     height=0.0015,
@@ -43,24 +85,12 @@ def run(
     gain=None,
     frames=None,
 ):
-    import mujoco
-    from symbolink.evaluation.physics import (
-        PhysicsParameters,
-        _mjcf,
-        _quaternion_wxyz,
-        snapshot_frame,
-    )
+    """The motion of the module docstring; returns :func:`simulate`'s triple."""
+    from symbolink.evaluation.physics import PhysicsParameters
 
-    params = PhysicsParameters()
     oven = scene.object_pose("oven").translation
-    shape = scene.objects["oven"].shape
+    top = oven[2] + scene.objects["oven"].shape.height / 2
     pancake = scene.object_pose("pancake").translation
-    top = oven[2] + shape.height / 2
-    model = mujoco.MjModel.from_xml_string(_mjcf(scene, BLADE, params))
-    data = mujoco.MjData(model)
-    blade = model.body("blade").id
-    address = model.jnt_qposadr[model.body_jntadr[blade]]
-    body = model.body("pancake").id
     start = pancake[0] - 0.14  # the blade centre where the approach leaves it
     end = pancake[0] + reach - HALF_LENGTH
     z = top + height
@@ -77,31 +107,11 @@ def run(
             a = angle * (1.0 - np.exp(-gain * (t - slide - 1.0)))
         elif t < slide + 1.0 + turn:
             a = angle * (t - slide - 1.0) / turn
-        return np.array([x, pancake[1], z + up]), _quaternion_wxyz(_rx(a))
+        return np.array([x, pancake[1], z + up]), _rx(a)
 
-    position, quaternion = command(0.0)
-    data.mocap_pos[0], data.mocap_quat[0] = position, quaternion
-    data.qpos[address : address + 3] = position
-    data.qpos[address + 3 : address + 7] = quaternion
-    mujoco.mj_forward(model, data)
-    seen = {}
-    next_frame = 0.0
-    while data.time < slide + 1.0 + turn + params.settle:
-        data.mocap_pos[0], data.mocap_quat[0] = command(data.time)
-        mujoco.mj_step(model, data)
-        for name, moment in (("after slide", slide), ("after lift", slide + 1.0)):
-            if name not in seen and data.time >= moment:
-                seen[name] = data.xpos[body].round(3).tolist()
-        if frames is not None and next_frame <= data.time <= slide + turn + 1.6:
-            next_frame += 0.1
-            frames.append(snapshot_frame(data, blade, body))
-    centre = data.xpos[body]
-    normal_z = float(data.xmat[body][8])
-    on_oven = bool(
-        np.hypot(*(centre[:2] - oven[:2])) <= shape.radius
-        and top - 0.005 <= centre[2] <= top + params.on_oven_height
-    )
-    return normal_z, on_oven, seen
+    moments = (("after slide", slide), ("after lift", slide + 1.0))
+    duration = slide + 1.0 + turn + PhysicsParameters().settle
+    return simulate(scene, command, duration, moments, frames)
 
 
 MOTIONS = (
