@@ -22,6 +22,7 @@ slower arm could do instead (docs/evaluation.md, "Physics"):
 
     .venv/bin/python scripts/physics_slow_flips.py          # one line per motion, ~5 s
     .venv/bin/python scripts/physics_slow_flips.py --grid   # tipping off the tip: a grid
+    .venv/bin/python scripts/physics_slow_flips.py --figure docs/figures/physics_lever_flip.png
 
 Each line: the pancake's final normal z, whether it rests on the oven (the replay's test),
 flipped, and its centre [m, world] at named moments ("end": the last step), beside the oven's
@@ -29,6 +30,8 @@ axis.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 from physics_motions import BLADE, HALF_LENGTH, _rx, simulate
@@ -90,7 +93,7 @@ def tilt_off(scene, lift=0.1, axis="x", angle=0.8, turn=0.6):
     return simulate(scene, command, duration, moments)
 
 
-def lever(scene, reach=-0.035, angle=1.92, turn=2.0, pivot=0.07):
+def lever(scene, reach=-0.035, angle=1.92, turn=2.0, pivot=0.07, frames=None):
     top, pancake = _geometry(scene)
     z = top + HALF_THICKNESS + 0.0005
     start, end = pancake[0] - 0.14, pancake[0] + reach - HALF_LENGTH
@@ -107,7 +110,7 @@ def lever(scene, reach=-0.035, angle=1.92, turn=2.0, pivot=0.07):
 
     duration = slide + turn + 0.5 + 1.5
     moments = (("after slide", slide), ("standing", slide + turn * 0.8), ("end", duration - 0.01))
-    return simulate(scene, command, duration, moments)
+    return simulate(scene, command, duration, moments, frames)
 
 
 MOTIONS = (
@@ -147,6 +150,23 @@ def _grid(scene) -> None:
             print(f"lift {lift} m, angle {angle} rad: " + ", ".join(cells), flush=True)
 
 
+def _lever_figure(scene, path: str) -> None:
+    """The default lever flip frame by frame (docs/figures/physics_lever_flip.png)."""
+    from pathlib import Path
+
+    from symbolink.evaluation.physics import PhysicsResult
+    from symbolink.evaluation.physics_figure import physics_frames_figure
+
+    frames: list = []
+    normal_z, on_oven, seen = lever(scene, frames=frames)
+    result = PhysicsResult(normal_z < 0 and on_oven, normal_z, tuple(seen["end"]), on_oven)
+    title = (
+        "scripted lever flip: blade 3.5 cm under the near rim, turned tip down 110 deg in 2 s "
+        "about the far rim; the pancake stands up, falls over the rim and off the oven"
+    )
+    physics_frames_figure(Path(path), replace(result, frames=tuple(frames)), scene, title)
+
+
 def main() -> None:
     import argparse
 
@@ -155,10 +175,14 @@ def main() -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--grid", action="store_true", help="the tip-off grid (~15 s)")
+    parser.add_argument("--figure", metavar="F.png", help="frames of the default lever flip")
     args = parser.parse_args()
     _, scene = load_choice(choose_scene(None, None), load_robot(None))
     if args.grid:
         _grid(scene)
+        return
+    if args.figure:
+        _lever_figure(scene, args.figure)
         return
     oven = scene.object_pose("oven").translation
     for motion, arguments in MOTIONS:

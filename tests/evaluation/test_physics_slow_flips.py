@@ -55,3 +55,10 @@ def test_a_lever_flip_stands_the_pancake_up_and_drops_it_off_the_oven(flips, sce
     normal_z, on_oven, seen = flips.lever(scene)
     assert seen["standing"][2] > top + 0.05  # on its rim, its centre 6 cm up
     assert normal_z < 0 and not on_oven  # over the far rim and past the oven's edge
+
+
+def test_the_lever_figure_is_drawn(flips, tmp_path, monkeypatch):
+    path = tmp_path / "lever.png"
+    monkeypatch.setattr(sys, "argv", ["physics_slow_flips.py", "--figure", str(path)])
+    flips.main()
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
