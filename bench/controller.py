@@ -110,17 +110,24 @@ def visited_configurations(controller: StepController, robot, q_start, count: in
     return out[:count]
 
 
-def time_calls(fn, arguments) -> np.ndarray:
-    clock = time.perf_counter_ns
+def time_calls(fn, arguments, cpu: np.ndarray | None = None) -> np.ndarray:
+    """Wall time [µs] of ``fn`` on each argument; ``cpu`` (same length), if given, receives the
+    calling thread's CPU time [µs] of each call (``time.thread_time_ns``, read outside the wall
+    clock's window, so that it adds nothing to the wall figure)."""
+    clock, thread_clock = time.perf_counter_ns, time.thread_time_ns
     out = np.empty(len(arguments))
     gc.collect()
     gc.freeze()
     gc.disable()
     try:
         for i, argument in enumerate(arguments):
+            if cpu is not None:
+                cpu_start = thread_clock()
             start = clock()
             fn(argument)
             out[i] = (clock() - start) / 1000.0
+            if cpu is not None:
+                cpu[i] = (thread_clock() - cpu_start) / 1000.0
     finally:
         gc.enable()
         gc.unfreeze()
@@ -195,16 +202,21 @@ def mink_step(robot, final, dt):
     return step, failures
 
 
-def interleaved(functions: dict, arguments, block: int = BLOCK) -> dict[str, np.ndarray]:
+def interleaved(
+    functions: dict, arguments, block: int = BLOCK
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Each function timed on every argument, in blocks of ``block`` arguments taken in turn
     (function A on block 1, B on block 1, …, A on block 2, …), so that a shared machine's load
-    falls on all of them alike; each function still sees the arguments in order."""
+    falls on all of them alike; each function still sees the arguments in order. Wall times
+    and thread CPU times [µs] per function."""
     out = {name: np.empty(len(arguments)) for name in functions}
+    cpu = {name: np.empty(len(arguments)) for name in functions}
     for start in range(0, len(arguments), block):
         chunk = arguments[start : start + block]
+        stop = start + len(chunk)
         for name, fn in functions.items():
-            out[name][start : start + len(chunk)] = time_calls(fn, chunk)
-    return out
+            out[name][start:stop] = time_calls(fn, chunk, cpu[name][start:stop])
+    return out, cpu
 
 
 def measure(robot, scene, step, timed, warm):
@@ -231,7 +243,8 @@ def measure(robot, scene, step, timed, warm):
         for q in warm:
             fn(q)
     pink_failures[0] = mink_failures[0] = 0
-    series = interleaved(functions, timed)
+    series, cpu = interleaved(functions, timed)
+    counts["cpu"] = cpu
     counts["pink_failures"], counts["mink_failures"] = pink_failures[0], mink_failures[0]
     configuration.update(final)
     series["pink_solve_only"] = time_calls(pink_solve_only, timed)
@@ -274,6 +287,15 @@ def report(series, counts, in_band, samples) -> dict:
     print(f"ours p99/median: {ours_stats['p99'] / ours_stats['median']:.2f}   (target <= 2)")
     print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 100)")
     print(f"ratio qp/pink (median): {ratio_qp:.2f}   (target <= 1.0; {pairs} pairs)")
+    cpu = {name: percentiles(values) for name, values in counts["cpu"].items()}
+    print(
+        "thread CPU time per call (time.thread_time_ns; not the targets' figure, which is wall "
+        "time): "
+        + ", ".join(
+            f"{name} median {c['median']:.1f} p99 {c['p99']:.1f} p99.9 {c['p999']:.1f} µs"
+            for name, c in cpu.items()
+        )
+    )
     return {
         "name": "controller",
         "ours_us": ours_stats,
@@ -289,6 +311,15 @@ def report(series, counts, in_band, samples) -> dict:
         "mink_failures": counts["mink_failures"],
         "joint_limit_band_fraction": round(float(in_band.mean()), 3),
         "baseline": "pink+daqp",
+        # per-call CPU time of the calling thread (time.thread_time_ns) next to the wall times
+        # above: it leaves out the time the thread was preempted; the targets are on wall time
+        "cpu_us": {
+            "ours": cpu["dls"],
+            "qp": cpu["qp"],
+            "ours_no_collisions": cpu["dls_free"],
+            "pink": cpu["pink"],
+            "mink": cpu["mink"],
+        },
     }
 
 

@@ -29,7 +29,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .collision import PENETRATION_TOLERANCE, CollisionModel, Penetration
+from .collision import PENETRATION_TOLERANCE, CollisionModel
+from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -50,7 +51,6 @@ class CollisionDampers:
         self._gain_per_span = parameters.gain / np.maximum(
             parameters.influence_distance - collisions.safety, 1e-9
         )
-        self._limits = np.zeros(len(collisions.pairs))
         self._no_rows = np.zeros((0, model.nv))
         self._no_rows.flags.writeable = False
         self.size = len(collisions.pairs)
@@ -74,6 +74,8 @@ class CollisionDampers:
         self._last_q: np.ndarray | None = None
         self._moved = np.zeros(self.size)  # motion bound [m] since each pair's measurement
         self._slack = np.zeros(self.size)  # d − d_a [m] at that measurement
+        self._active = np.zeros(0, dtype=np.intp)  # the pairs with d < d_a
+        self._active_count = 0
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
         self._trial_data = model.createData()  # the look-ahead of safe_fraction
@@ -87,52 +89,58 @@ class CollisionDampers:
         """
         if not self.size:
             return self.distances
-        if q is None or self._last_q is None:
+        last = self._last_q
+        if q is None or last is None:
             pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
             pin.computeDistances(self._geometry, self._geometry_data)
             self.distances = np.array([r.min_distance for r in self._results])
             self._moved[:] = 0.0
             self.queries += self.size
         else:
-            self._moved += self.pair_reach @ np.abs(q - self._last_q)
-            due = np.flatnonzero(self._moved >= self._slack)
-            if due.size:
+            moved = self._moved
+            moved += self.pair_reach @ np.abs(q - last)
+            due = np.flatnonzero(moved >= self._slack).tolist()
+            if due:
                 geometry, geometry_data = self._geometry, self._geometry_data
                 pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
-                self.distances[due] = [
-                    pin.computeDistance(geometry, geometry_data, i).min_distance
-                    for i in due.tolist()
-                ]
-                self._moved[due] = 0.0
-                self.queries += due.size
-        self._slack = self.distances - self._activation
-        self._limits = (self.distances - self._safety) * self._gain_per_span  # h per pair
-        self._last_q = None if q is None else np.array(q, dtype=float)
+                compute, distances = pin.computeDistance, self.distances
+                for i in due:
+                    distances[i] = compute(geometry, geometry_data, i).min_distance
+                    moved[i] = 0.0
+                self.queries += len(due)
+        self._slack = slack = self.distances - self._activation
+        self._active = np.flatnonzero(slack < 0.0)
+        self._active_count = self._active.shape[0]
+        self._last_q = None if q is None else q.copy()
         return self.distances
 
     @property
     def active_count(self) -> int:
         """How many pairs are within their activation distance d_i + :attr:`step_reach`."""
-        return int((self._slack < 0.0).sum())
+        return self._active_count
 
     @property
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
-        return bool(self.size) and bool((self._slack < 0.0).any())
+        return self._active_count > 0
 
-    def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
+    def safe_fraction(
+        self, q: np.ndarray, qdot: np.ndarray, dt: float, approach: np.ndarray | None = None
+    ) -> float:
         """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
         the command can reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
         configuration (the damper rows are linear; near a shape's edge or at full speed the
-        true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
+        true distance can drop faster than they predict). Scaling q̇ keeps every bound.
+        ``approach``: :meth:`approach_bound` of ``qdot`` [m/s] if the caller has it."""
         # only a pair closer to its floor than the command's rigorous one-cycle approach bound
-        # (R |Δq|, chords included) can end below it
-        floor = np.minimum(self.distances, self._safety) - PENETRATION_TOLERANCE
-        reach = self.approach_bound(qdot) * dt
-        near = np.flatnonzero(self.distances - floor <= reach)
+        # (R |Δq|, chords included) can end below it: d − floor = max(d − d_s, 0) + 1e-6
+        if approach is None:
+            approach = self.approach_bound(qdot)
+        gap = np.maximum(self.distances - self._safety, 0.0)
+        near = np.flatnonzero(gap + PENETRATION_TOLERANCE <= approach * dt)
         if not near.size:
             return 1.0
-        floor = floor[near]
+        floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
         model, data = self._model, self._trial_data
         geometry, trial = self._geometry, self._trial_geometry
         alpha = 1.0
@@ -151,18 +159,39 @@ class CollisionDampers:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
         return self.pair_reach @ np.abs(qdot)
 
-    def rows(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
-        :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
-        otherwise jump inside); needs the joint Jacobians in ``data`` (``computeJointJacobians``).
+    def limits(self, pairs: np.ndarray) -> np.ndarray:
+        """``h`` [m/s] of the dampers of ``pairs`` (indices): ξ (d − d_s) / (d_i − d_s)."""
+        return (self.distances[pairs] - self._safety[pairs]) * self._gain_per_span[pairs]
+
+    def needed(self, qdot: np.ndarray, approach: np.ndarray | None = None) -> np.ndarray:
+        """The pairs within d_i + :attr:`step_reach` whose damper ``qdot`` [rad/s] might violate.
+
+        ``|G_p q̇| <= R_p |q̇|`` (each column of a witness point's Jacobian is at most as long
+        as the point's distance from that joint's axis, bounded by ``L_j``; module docstring),
+        so a pair with ``R_p |q̇| <= h_p`` satisfies its row whatever the witness points are;
+        only the others need their row. ``approach``: :meth:`approach_bound` of ``qdot``.
         """
-        active = np.flatnonzero(self._slack < 0.0)
-        limits = self._limits[active]
-        if not active.size:
+        active = self._active
+        if approach is None:
+            return active[self.pair_reach[active] @ np.abs(qdot) > self.limits(active)]
+        return active[approach[active] > self.limits(active)]
+
+    def rows(
+        self, data: pin.Data, pairs: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(G, h)`` of the dampers of ``pairs`` (indices; None: every pair within
+        d_i + :attr:`step_reach`, see :mod:`.collision`; beyond d_i a row allows more than ξ and
+        binds only a pair that could otherwise jump inside); needs the joint Jacobians in
+        ``data`` (``computeJointJacobians``) and the pairs' distances of this cycle.
+        """
+        if pairs is None:
+            pairs = self._active
+        limits = self.limits(pairs)
+        if not pairs.shape[0]:
             return self._no_rows, limits
         witness = []  # per row, [n, p × n] of witness point 1, then of point 2 (n: 1 -> 2)
         results = self._results
-        for index in active.tolist():
+        for index in pairs.tolist():
             result = results[index]
             nx, ny, nz = result.normal.tolist()
             for point in (result.getNearestPoint1(), result.getNearestPoint2()):
@@ -171,7 +200,7 @@ class CollisionDampers:
                     (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
                 )
         # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        moved = (np.array(witness) @ data.J).reshape(-1, 2, self._model.nv) * self._masks[active]
+        moved = (np.array(witness) @ data.J).reshape(-1, 2, self._model.nv) * self._masks[pairs]
         rows = moved[:, 0] - moved[:, 1]
         return rows, limits
 
@@ -202,40 +231,12 @@ def _shape_reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
             continue
         shape = item.geometry
         shape.computeLocalAABB()
-        span = float(np.linalg.norm(item.placement.translation)) + float(shape.aabb_radius)
+        # every point of the shape is within the bounding sphere (centre, radius) of its AABB
+        centre = item.placement.act(np.asarray(shape.aabb_center))
+        span = float(np.linalg.norm(centre)) + float(shape.aabb_radius)
         while joint > 0:  # up the chain: the shape is within span of this joint's origin
             velocity_index = model.joints[joint].idx_v
             reach[index, velocity_index] = span + (1.0 if prismatic[velocity_index] else 0.0)
             span += float(np.linalg.norm(model.jointPlacements[joint].translation))
             joint = model.parents[joint]
     return reach
-
-
-class DistanceRecord:
-    """What a step saw: the smallest distance [m] per pair and every penetration (one entry
-    per pair and entry into the other shape, with its deepest depth)."""
-
-    def __init__(self, collisions: CollisionModel) -> None:
-        self.pairs = tuple((p.first, p.second) for p in collisions.pairs)
-        self.minimum = np.full(len(self.pairs), np.inf)
-        self._inside: dict[int, int] = {}  # pair -> index of its open penetration
-        self.penetrations: list[Penetration] = []
-
-    def observe(self, time: float, distances: np.ndarray) -> None:
-        """Record the distances [m] of one cycle at ``time`` [s]."""
-        if not distances.size:
-            return
-        np.minimum(self.minimum, distances, out=self.minimum)
-        inside = np.flatnonzero(distances < -PENETRATION_TOLERANCE)
-        for index in list(self._inside):
-            if index not in inside:
-                del self._inside[index]
-        for index in inside.tolist():
-            depth = float(-distances[index])
-            open_entry = self._inside.get(index)
-            if open_entry is None:
-                self._inside[index] = len(self.penetrations)
-                self.penetrations.append(Penetration(self.pairs[index], depth, time))
-            elif depth > self.penetrations[open_entry].depth:
-                entry = self.penetrations[open_entry]
-                self.penetrations[open_entry] = entry._replace(depth=depth)

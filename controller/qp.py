@@ -107,6 +107,38 @@ def project(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     return QPResult(np.clip(x, hard.lower, hard.upper), True)
 
 
+#: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
+_KKT_TOLERANCE = 1e-12
+
+
+def project_fast(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
+    """:func:`project`, first by its closed form: with A the rows ``G q̇ <= h`` that ``qdot``
+    violates, ``x = q̇ − A_ᵀ μ`` with ``(A Aᵀ) μ = A q̇ − h_A`` is the projection when it is
+    certified by the KKT conditions (``μ >= 0``, every row and bound satisfied: then x is the
+    unique minimiser of the strictly convex ``½‖x − q̇‖²``). Otherwise (a bound or another row
+    binds, or A Aᵀ is singular) daqp solves it (:func:`project`)."""
+    G, h = hard.G, hard.h
+    excess = G @ qdot - h
+    violated = excess > 0.0
+    rows = G[violated]
+    if rows.shape[0]:
+        try:
+            multipliers = np.linalg.solve(rows @ rows.T, excess[violated])
+        except np.linalg.LinAlgError:
+            return project(qdot, hard)
+        x = qdot - multipliers @ rows
+        slack = h - G @ x
+        if (
+            multipliers.min() >= 0.0
+            and slack.min() >= -_KKT_TOLERANCE
+            and slack[violated].max() <= _KKT_TOLERANCE * 1e3  # the violated rows bind
+            and (x >= hard.lower).all()
+            and (x <= hard.upper).all()
+        ):
+            return QPResult(x, True)
+    return project(qdot, hard)
+
+
 def solve_lexicographic(
     levels: Sequence[tuple[np.ndarray, np.ndarray]],
     hard: HardConstraints,

@@ -25,7 +25,7 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
-from .qp import HardConstraints, project, solve_lexicographic
+from .qp import HardConstraints, project, project_fast, solve_lexicographic
 from .robot_model import RobotModel
 from .scene import Scene
 
@@ -38,7 +38,11 @@ class SafeCommand:
     ``compliant`` = pairs left to the spring contact model (see :class:`.CollisionModel`).
 
     ``dampers`` None: no collision checking (a robot without ``<collision>`` shapes, or
-    collisions switched off).
+    collisions switched off). ``fast`` (the default): the DLS command is checked against the
+    rows it might violate only (:meth:`.CollisionDampers.needed`: every other row holds by the
+    approach bound), projected onto them — by the certified closed form where it applies
+    (:func:`.qp.project_fast`) — and onto more if the projection might violate those; the
+    result is the projection onto all rows. False: every row within reach, projected by daqp.
     """
 
     def __init__(
@@ -49,6 +53,8 @@ class SafeCommand:
         parameters: DamperParameters | None,
         contacts: tuple[tuple[str, str], ...] = (),
         compliant: tuple[tuple[str, str], ...] = (),
+        *,
+        fast: bool = True,
     ) -> None:
         self._q_lower = robot.q_lower
         self._q_upper = robot.q_upper
@@ -65,6 +71,9 @@ class SafeCommand:
         #: (cycle, level) of every cycle whose QP had no solution (level 0 = nothing feasible)
         self.fallbacks: list[tuple[int, int]] = []
         self.cycle = 0
+        #: the DLS command's projection: the closed form where certified (fast) or daqp
+        self._fast = fast
+        self._project = project_fast if fast else project
 
     def hard(
         self,
@@ -97,19 +106,45 @@ class SafeCommand:
         dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        rows, limits = dampers.rows(data)  # a handful: pairs within their activation distance
-        if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
-            result = project(qdot, self.hard(q, data, rows=(rows, limits)))
-            if not result.feasible:
-                self.fallbacks.append((self.cycle - 1, 0))
-            qdot = result.velocity
-        return self._look_ahead(q, qdot)
+        if not self._fast:  # every damper row within reach
+            rows, limits = dampers.rows(data)
+            if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
+                qdot = self._projected(q, qdot, data, rows, limits)
+            return self._look_ahead(q, qdot)
+        approach = dampers.approach_bound(qdot)
+        pairs = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
+        if not pairs.size:
+            return self._look_ahead(q, qdot, approach)
+        rows, limits = dampers.rows(data, pairs)
+        if (rows @ qdot <= limits + _DAMPER_SLACK).all():
+            return self._look_ahead(q, qdot, approach)
+        command = qdot
+        while True:  # the projection onto the rows it might violate, until it violates no other
+            qdot = self._projected(q, command, data, rows, limits)
+            more = np.setdiff1d(dampers.needed(qdot), pairs, assume_unique=True)
+            if not more.size:
+                return self._look_ahead(q, qdot)
+            pairs = np.concatenate((pairs, more))
+            rows, limits = dampers.rows(data, pairs)
 
-    def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
+    def _projected(
+        self, q: np.ndarray, qdot: np.ndarray, data: pin.Data, rows: np.ndarray, limits: np.ndarray
+    ) -> np.ndarray:
+        """``qdot`` projected onto the bounds and the rows ``G q̇ <= h`` (a fallback recorded
+        when they cannot all hold)."""
+        result = self._project(qdot, self.hard(q, data, rows=(rows, limits)))
+        if not result.feasible:
+            self.fallbacks.append((self.cycle - 1, 0))
+        return result.velocity
+
+    def _look_ahead(
+        self, q: np.ndarray, qdot: np.ndarray, approach: np.ndarray | None = None
+    ) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near);
+        ``approach`` its approach bounds if known."""
         if self.dampers is None:
             return qdot
-        alpha = self.dampers.safe_fraction(q, qdot, self._dt)
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt, approach)
         return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(

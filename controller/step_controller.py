@@ -93,6 +93,7 @@ class StepController:
             opts.dampers if opts.collisions else None,
             contact_pairs(step, scene),
             spring_pairs(step, scene),
+            fast=fast,
         )
 
     # -- one cycle ------------------------------------------------------------------------------
