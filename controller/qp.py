@@ -30,7 +30,7 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
-from .solver import symmetric_eigh
+from .spectral import symmetric_eigh
 
 
 class HardConstraints(NamedTuple):

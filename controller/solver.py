@@ -43,7 +43,6 @@ Damping floor
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -51,46 +50,14 @@ from typing import NamedTuple
 import numpy as np
 
 from .angles import ControllerInputError, as_vector
-
-#: Ratio of the singular value above which a direction is blocked exactly to the damping.
-BLOCK_RATIO = 10.0
-_TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RATIO · λ
-#: Relative singular-value cut of the projectors when damping = 0 (the Gram matrix squares σ,
-#: so rounding leaves null directions at σ ~ 1e-8 · σ_max).
-_EXACT_CUT = 1e-6
-#: Floors of the damping relative to the Frobenius norm of the rows (see "Damping floor"): in
-#: the damped solves, and in the projectors' taper.
-RELATIVE_DAMPING = 1e-6
-RELATIVE_TAPER = 1e-7
-_RELATIVE_DAMPING_SQ = RELATIVE_DAMPING * RELATIVE_DAMPING
-
-try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
-    from numpy.linalg import _umath_linalg
-
-    _SOLVE = _umath_linalg.solve1
-    _EIGH = _umath_linalg.eigh_lo
-except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
-    _SOLVE = _EIGH = None
-
-
-def spd_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """``matrix⁻¹ vector`` for a symmetric positive definite float64 ``matrix`` (n, n), unchecked.
-
-    The same LAPACK routine as :func:`numpy.linalg.solve`, called directly when available.
-    """
-    if _SOLVE is None:  # pragma: no cover
-        return np.linalg.solve(matrix, vector)
-    return _SOLVE(matrix, vector, signature="dd->d")
-
-
-def symmetric_eigh(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ascending eigenvalues and eigenvectors (columns) of a symmetric float64 ``matrix``.
-
-    :func:`numpy.linalg.eigh` (lower triangle), called directly when available; unchecked.
-    """
-    if _EIGH is None:  # pragma: no cover
-        return np.linalg.eigh(matrix)
-    return _EIGH(matrix, signature="d->dd")
+from .single_level import solve_rows as solve_rows  # re-exported: the one-level fast path
+from .spectral import BLOCK_RATIO as BLOCK_RATIO  # re-exported: the taper's ratio
+from .spectral import (
+    RELATIVE_DAMPING,
+    RELATIVE_TAPER,
+    effective_damping,
+    keep,
+)
 
 
 class TaskLevel(NamedTuple):
@@ -144,31 +111,15 @@ def _check_level(index: int, level: object, nq: int) -> tuple[np.ndarray, np.nda
     return weights[:, None] * jacobian, weights * velocity
 
 
-def effective_damping(damping: float, squared_norm: float, relative: float) -> float:
-    """``max(λ, relative · ‖A‖_F)`` from ``λ`` and ``‖A‖_F²`` (the trace of either Gram matrix
-    of the rows ``A``), in the rows' units (see "Damping floor")."""
-    floor_sq = relative * relative * squared_norm
-    return math.sqrt(floor_sq) if floor_sq > damping * damping else damping
-
-
 def _trace(matrix: np.ndarray) -> float:
     """The trace of a square float64 ``matrix`` as a Python float (cheap for small ones)."""
     return math.fsum(matrix.diagonal().tolist())
 
 
-def _keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
-    """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
-    sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
-    if damping > 0:
-        t = np.minimum(np.maximum((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0), 1)
-        return t * t * (3.0 - 2.0 * t)
-    return (sigma <= _EXACT_CUT * max(1.0, float(sigma[-1]))).astype(float)
-
-
 def _projector(gram: np.ndarray, damping: float) -> np.ndarray:
     """Null-space projector of the rows whose Gram matrix is ``gram`` (see module docstring)."""
     eigenvalues, vectors = np.linalg.eigh(gram)
-    return (vectors * _keep(eigenvalues, damping)) @ vectors.T
+    return (vectors * keep(eigenvalues, damping)) @ vectors.T
 
 
 def _checked_solve_inputs(
@@ -219,7 +170,7 @@ def solve(
                 qdot = vectors @ ((vectors.T @ (rows.T @ target)) / damped)
                 if need_projector:
                     taper = effective_damping(damping, squared_norm, RELATIVE_TAPER)
-                    projector = (vectors * _keep(eigenvalues, taper)) @ vectors.T
+                    projector = (vectors * keep(eigenvalues, taper)) @ vectors.T
                 continue
             qdot = np.linalg.lstsq(rows, target, rcond=None)[0]
         else:
@@ -239,69 +190,4 @@ def solve(
         return np.zeros(nq) if secondary is None else secondary.copy()
     if secondary is not None:
         qdot += projector @ secondary
-    return qdot
-
-
-@functools.lru_cache(maxsize=64)
-def _damping_matrix(size: int, damping_sq: float) -> np.ndarray:
-    """``λ² I`` (size, size), read-only, cached."""
-    matrix = damping_sq * np.eye(size)
-    matrix.flags.writeable = False
-    return matrix
-
-
-def solve_rows(
-    rows: np.ndarray,
-    target: np.ndarray,
-    damping: float,
-    secondary: np.ndarray | None = None,
-) -> np.ndarray:
-    """One damped level from its weighted rows ``A = W J`` (m, nq) and targets ``b = W ẏ`` (m,).
-
-    The same q̇ [rad/s] (nq,) as ``solve([TaskLevel(J, ẏ, w)], nq, secondary, damping)`` for
-    ``damping`` λ > 0, computed through the smaller of the two Gram matrices: with m <= nq,
-    ``q̇ = Aᵀ (AAᵀ + λ²I)⁻¹ b`` (the same vector as ``(AᵀA + λ²I)⁻¹ Aᵀ b``), and the null-space
-    projection of ``secondary`` (Eq. 5) from the m×m eigen-decomposition ``AAᵀ = U E Uᵀ``:
-    ``P = I − Aᵀ U diag((1 − keep(E)) / E) Uᵀ A``, the projector :func:`solve` builds from the
-    nq×nq Gram matrix (its directions of σ = 0 are kept whole; see the module docstring for the
-    taper ``keep``). Without ``secondary`` there is no eigen-decomposition, only one solve.
-
-    The damped systems use the same floor ``λ_eff`` as :func:`solve` (module docstring, "Damping
-    floor"), so a λ below the rounding of the Gram matrix gives a finite q̇, not NaN.
-
-    The control loop's fast path: nothing is checked, and rows of weight 0 should be left out
-    (they change nothing but the cost).
-    """
-    m, nq = rows.shape
-    if m == 0:
-        return np.zeros(nq) if secondary is None else secondary.copy()
-    damping_sq = damping * damping
-    small = m <= nq
-    gram = rows @ rows.T if small else rows.T @ rows
-    # the floors (module docstring, "Damping floor"), inlined: ‖A‖_F² is the trace of either Gram
-    squared_norm = math.fsum(gram.diagonal().tolist())
-    floor_sq = _RELATIVE_DAMPING_SQ * squared_norm
-    floored = floor_sq > damping_sq
-    solve_sq = floor_sq if floored else damping_sq
-    if secondary is None:
-        if floored:
-            gram.flat[:: gram.shape[0] + 1] += solve_sq
-        else:
-            gram += _damping_matrix(gram.shape[0], damping_sq)
-        return spd_solve(gram, target) @ rows if small else spd_solve(gram, target @ rows)
-    taper = effective_damping(damping, squared_norm, RELATIVE_TAPER)
-    eigenvalues, vectors = symmetric_eigh(gram)
-    if not small:
-        keep = _keep(eigenvalues, taper)
-        rhs = target @ rows
-        return vectors @ ((rhs @ vectors) / (eigenvalues + solve_sq) + keep * (secondary @ vectors))
-    if eigenvalues[0] >= (BLOCK_RATIO * taper) ** 2:  # every direction blocked exactly
-        release = 1.0 / eigenvalues
-    else:
-        release = (1.0 - _keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
-    rotated = vectors.T @ rows  # Uᵀ A
-    coordinates = (target @ vectors) / (eigenvalues + solve_sq)
-    coordinates -= release * (rotated @ secondary)
-    qdot = coordinates @ rotated
-    qdot += secondary
     return qdot

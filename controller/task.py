@@ -48,6 +48,8 @@ from .parameters import COMPLETION_FORCE, GAIN, MARGIN_ANGULAR, MARGIN_LINEAR
 from .parameters import FORCE_MARGIN as DEFAULT_FORCE_MARGIN
 from .range_control import ANGULAR_TOLERANCE, LINEAR_TOLERANCE, RangeSpec, range_spec
 from .solver import TaskLevel
+from .task_force import force_offset as force_offset  # re-exported (Eq. 3)
+from .task_force import force_targets, force_terms
 
 #: [N] (linear axes) or [N m] (angular axes): how far outside its force range a measured force
 #: may be and still count as satisfied.
@@ -91,56 +93,6 @@ def angular_mask(linkage: Linkage) -> np.ndarray:
     return np.array([axis not in LINEAR_AXES for axis in Linkage(linkage).axes])
 
 
-def _force_offset(
-    measured: np.ndarray, lo: np.ndarray, hi: np.ndarray, gain: np.ndarray
-) -> np.ndarray:
-    desired = np.minimum(np.maximum(measured, lo), hi)
-    return gain * (desired - measured)
-
-
-def _force_targets(
-    lo: np.ndarray, hi: np.ndarray, margin: np.ndarray | float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The force range ``[lo, hi]`` shrunk by ``margin`` at its finite ends (to its midpoint at
-    most): the range Eq. 3 aims into."""
-    margin = np.minimum(
-        margin, np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (hi - lo), np.inf)
-    )
-    return lo + margin, hi - margin
-
-
-def force_offset(
-    measured_force: np.ndarray,
-    constraint: LinkageConstraint,
-    gain_force: np.ndarray | float,
-    force_margin: np.ndarray | float = FORCE_MARGIN,
-) -> np.ndarray:
-    """Eq. 3: ``Δy = K_F (F_desired − F_measured)`` (6,) [m] or [rad].
-
-    ``measured_force`` (6,) [N]/[N m] along the virtual joints (see the module docstring for the
-    sign); ``F_desired`` is the point nearest to the measurement of each axis' force range
-    shrunk by ``force_margin`` m_F >= 0 [N]/[N m] (at most to the range's midpoint), so Δy = 0
-    within m_F of the range's inside and on axes with an unbounded force range. ``gain_force``
-    K_F >= 0 [m/N] on linear, [rad/(N m)] on angular axes (scalar or (6,)). Axes of importance 0
-    get 0.
-    """
-    if not isinstance(constraint, LinkageConstraint):
-        raise ControllerInputError(
-            f"constraint must be a LinkageConstraint, got {type(constraint).__name__}"
-        )
-    measured = as_vector("measured_force", measured_force, 6)
-    gain = as_vector("gain_force", gain_force, 6)
-    if (gain < 0).any() or not np.isfinite(gain).all():
-        raise ControllerInputError(f"gain_force must be finite and >= 0, got {gain.tolist()}")
-    if not np.isfinite(measured).all():
-        raise ControllerInputError("measured_force must be finite")
-    margin = as_vector("force_margin", force_margin, 6)
-    if (margin < 0).any() or not np.isfinite(margin).all():
-        raise ControllerInputError(f"force_margin must be finite and >= 0, got {margin.tolist()}")
-    lo, hi = _force_targets(constraint.forces[:, 0], constraint.forces[:, 1], margin)
-    return _force_offset(measured, lo, hi, gain) * constraint.weights
-
-
 @dataclass(frozen=True, eq=False)
 class ChainTask:
     """A chain's ranges and gains, ready to be evaluated every control step.
@@ -170,9 +122,9 @@ class ChainTask:
     _satisfied_hi: np.ndarray = field(init=False, repr=False)
     _unimportant: np.ndarray = field(init=False, repr=False)
     _force_active: bool = field(init=False, repr=False)
-    _force_ignored: np.ndarray = field(init=False, repr=False)
-    _force_target_lo: np.ndarray = field(init=False, repr=False)
-    _force_target_hi: np.ndarray = field(init=False, repr=False)
+    force_ignored: np.ndarray = field(init=False, repr=False)
+    force_target_lo: np.ndarray = field(init=False, repr=False)
+    force_target_hi: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         spec = self.spec
@@ -186,10 +138,10 @@ class ChainTask:
         object.__setattr__(self, "_satisfied_hi", spec.hi + tolerance)
         object.__setattr__(self, "_unimportant", self.importance <= 0)
         object.__setattr__(self, "_force_active", not bool(ignored.all()))
-        object.__setattr__(self, "_force_ignored", ignored)
-        target_lo, target_hi = _force_targets(self.force_lo, self.force_hi, self.force_margin)
-        object.__setattr__(self, "_force_target_lo", target_lo)
-        object.__setattr__(self, "_force_target_hi", target_hi)
+        object.__setattr__(self, "force_ignored", ignored)
+        target_lo, target_hi = force_targets(self.force_lo, self.force_hi, self.force_margin)
+        object.__setattr__(self, "force_target_lo", target_lo)
+        object.__setattr__(self, "force_target_hi", target_hi)
 
     @classmethod
     def from_constraint(
@@ -285,8 +237,8 @@ class ChainTask:
         satisfied = (measured >= self._satisfied_lo) & (measured <= self._satisfied_hi)
         offset = np.zeros(6)
         if self._force_active:
-            velocity, weights, satisfied, offset = self._force_terms(
-                measured, velocity, weights, satisfied, measured_force
+            velocity, weights, satisfied, offset = force_terms(
+                self, measured, velocity, weights, satisfied, measured_force
             )
         return ChainState(
             values=values,
@@ -296,43 +248,3 @@ class ChainTask:
             satisfied=satisfied | self._unimportant,
             offset=offset,
         )
-
-    def _force_terms(
-        self,
-        measured: np.ndarray,
-        velocity: np.ndarray,
-        weights: np.ndarray,
-        satisfied: np.ndarray,
-        measured_force: np.ndarray | None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Eq. 3 on the force axes: ``(velocity, weights, satisfied, offset)`` with the force
-        offset applied where y is inside its allowed range, and the force completion test."""
-        offset = np.zeros(6)
-        if measured_force is None:
-            force = offset.copy()
-        else:
-            force = as_vector("measured_force", measured_force, 6)
-            if not np.isfinite(force).all():
-                raise ControllerInputError("measured_force must be finite")
-        raw = _force_offset(force, self._force_target_lo, self._force_target_hi, self.gain_force)
-        # Eq. 3 rules the force axes while they are inside their allowed position range
-        # (not only the dead zone): the offset, clipped to the range, replaces Eq. 2a there
-        spec = self.spec
-        lo, hi = spec.lo, spec.hi
-        inside = (measured >= lo) & (measured <= hi) & ~self._force_ignored
-        if inside.any():
-            offset = np.where(
-                inside, np.minimum(np.maximum(measured + raw, lo), hi) - measured, 0.0
-            )
-            velocity = np.where(inside, self.gain * offset, velocity)
-            margin = spec.margin
-            ramp = np.where(
-                margin > 0,
-                np.abs(offset) / np.where(margin > 0, margin, 1.0),
-                (offset != 0).astype(float),
-            )
-            weights = np.maximum(weights, np.minimum(ramp, 1.0))
-        force_ok = (force >= self.force_lo - self.force_tolerance) & (
-            force <= self.force_hi + self.force_tolerance
-        )
-        return velocity, weights, satisfied & (force_ok | self._force_ignored), offset

@@ -1,0 +1,65 @@
+"""The numerics the damped least-squares solvers share: the damping floor, the null-space
+projector's taper, and unchecked LAPACK calls (see :mod:`.solver`, "Null-space projectors" and
+"Damping floor", for what they mean)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Ratio of the singular value above which a direction is blocked exactly to the damping.
+BLOCK_RATIO = 10.0
+_TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RATIO · λ
+#: Relative singular-value cut of the projectors when damping = 0 (the Gram matrix squares σ,
+#: so rounding leaves null directions at σ ~ 1e-8 · σ_max).
+EXACT_CUT = 1e-6
+#: Floors of the damping relative to the Frobenius norm of the rows (see "Damping floor"): in
+#: the damped solves, and in the projectors' taper.
+RELATIVE_DAMPING = 1e-6
+RELATIVE_TAPER = 1e-7
+RELATIVE_DAMPING_SQ = RELATIVE_DAMPING * RELATIVE_DAMPING
+
+try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
+    from numpy.linalg import _umath_linalg
+
+    _SOLVE = _umath_linalg.solve1
+    _EIGH = _umath_linalg.eigh_lo
+except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
+    _SOLVE = _EIGH = None
+
+
+def spd_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``matrix⁻¹ vector`` for a symmetric positive definite float64 ``matrix`` (n, n), unchecked.
+
+    The same LAPACK routine as :func:`numpy.linalg.solve`, called directly when available.
+    """
+    if _SOLVE is None:  # pragma: no cover
+        return np.linalg.solve(matrix, vector)
+    return _SOLVE(matrix, vector, signature="dd->d")
+
+
+def symmetric_eigh(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ascending eigenvalues and eigenvectors (columns) of a symmetric float64 ``matrix``.
+
+    :func:`numpy.linalg.eigh` (lower triangle), called directly when available; unchecked.
+    """
+    if _EIGH is None:  # pragma: no cover
+        return np.linalg.eigh(matrix)
+    return _EIGH(matrix, signature="d->dd")
+
+
+def effective_damping(damping: float, squared_norm: float, relative: float) -> float:
+    """``max(λ, relative · ‖A‖_F)`` from ``λ`` and ``‖A‖_F²`` (the trace of either Gram matrix
+    of the rows ``A``), in the rows' units (see "Damping floor")."""
+    floor_sq = relative * relative * squared_norm
+    return math.sqrt(floor_sq) if floor_sq > damping * damping else damping
+
+
+def keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
+    """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
+    sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
+    if damping > 0:
+        t = np.minimum(np.maximum((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0), 1)
+        return t * t * (3.0 - 2.0 * t)
+    return (sigma <= EXACT_CUT * max(1.0, float(sigma[-1]))).astype(float)
