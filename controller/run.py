@@ -23,6 +23,7 @@ from .errors import ControllerError
 from .linkage import linkage_values
 from .monitoring import ChainKey, MonitorEvent, StepMonitor
 from .options import ExecutionOptions
+from .realtime import without_cyclic_gc
 from .report import (
     ExecutionReport,
     FailureReason,
@@ -119,6 +120,7 @@ def execute_step(
     )
 
 
+@without_cyclic_gc  # a real-time loop: no collection pauses inside a step
 def _control_loop(
     controller: StepController,
     name: str,

@@ -1,0 +1,127 @@
+"""The fast collision path equals the full one: damper rows only where the command might violate
+them, the certified closed-form projection, and no cyclic garbage collection inside a step."""
+
+from __future__ import annotations
+
+import gc
+
+import numpy as np
+import pytest
+from symbolink.controller import DamperParameters, ExecutionOptions, StepController, execute, qp
+from symbolink.controller.qp import HardConstraints, project, project_fast
+from symbolink.controller.realtime import without_cyclic_gc
+from symbolink.controller.safe_command import SafeCommand
+from symbolink.controller.step_setup import contact_pairs, spring_pairs
+
+
+def _path(robot, scene, steps) -> np.ndarray:
+    """The configurations of the executed approach and under steps (close to the pancake)."""
+    options = ExecutionOptions(step_timeout=1.5, record_every=0.0)
+    report = execute(steps, robot, scene, options)
+    return np.vstack([s.trajectory.q for s in report.steps])
+
+
+def test_the_needed_rows_filter_equals_the_every_row_filter(robot, scene, make_pancake_steps):
+    """Along the executed approach and under path, with the approach step's DLS command and
+    that command at 3x (clipped to the bounds, so that the dampers bind more), the fast filter
+    (rows of the pairs with R |q̇| > h only, closed-form projection) returns what the filter
+    with every row within reach and daqp returns; some cycles leave rows out, some project."""
+    steps = make_pancake_steps()[:2]
+    controller = StepController(steps[0], robot, scene)
+    dt = controller.options.dt
+
+    def safety(fast: bool) -> SafeCommand:
+        return SafeCommand(
+            robot,
+            scene,
+            dt,
+            DamperParameters(),
+            contact_pairs(steps[0], scene),
+            spring_pairs(steps[0], scene),
+            fast=fast,
+        )
+
+    fast, full = safety(True), safety(False)
+    skipped = projected = 0
+    for q in _path(robot, scene, steps):
+        controller.evaluate(q)
+        command = controller.cycle.fast(q, controller.rows)
+        lower = np.maximum(-robot.velocity_limit, (robot.q_lower - q) / dt)
+        upper = np.minimum(robot.velocity_limit, (robot.q_upper - q) / dt)
+        for scale in (1.0, 3.0):
+            qdot = np.clip(scale * command, lower, upper)
+            got = fast.filter(q, qdot, controller.data)
+            expected = full.filter(q, qdot, controller.data)
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+            dampers = fast.dampers
+            if dampers.active:
+                skipped += int(dampers.needed(qdot).size < dampers.active_count)
+            projected += int(not np.array_equal(got, qdot))
+    assert skipped > 0 and projected > 0
+    assert fast.fallbacks == full.fallbacks
+
+
+def _random_problem(rng) -> tuple[np.ndarray, HardConstraints]:
+    k = int(rng.integers(1, 5))
+    rows = rng.normal(size=(k, 7)) * rng.uniform(0.05, 1.0, (k, 1))
+    qdot = rng.normal(size=7)
+    limits = rows @ qdot - rng.uniform(0.0, 0.5, k) * (rng.random(k) < 0.7)
+    bound = rng.uniform(0.3, 3.0)  # small bounds: the closed form is not always the answer
+    return qdot, HardConstraints(np.full(7, -bound), np.full(7, bound), rows, limits)
+
+
+def test_the_certified_closed_form_projection_equals_daqps(monkeypatch):
+    """On random problems (1-4 rows, bounds that sometimes bind) project_fast equals daqp's
+    project; both the closed form and the fallback to daqp are taken."""
+    calls = {"daqp": 0}
+
+    def counted(qdot, hard):
+        calls["daqp"] += 1
+        return project(qdot, hard)
+
+    monkeypatch.setattr(qp, "project", counted)
+    rng = np.random.default_rng(3)
+    trials = 2000
+    for _ in range(trials):
+        qdot, hard = _random_problem(rng)
+        got, expected = project_fast(qdot, hard), project(qdot, hard)
+        assert got.feasible == expected.feasible
+        np.testing.assert_allclose(got.velocity, expected.velocity, rtol=0, atol=1e-9)
+        assert not got.feasible or (hard.G @ got.velocity <= hard.h + 1e-9).all()
+    assert 0 < calls["daqp"] < trials  # some by the closed form, some fall back
+
+
+def test_the_control_loop_runs_without_the_cyclic_collector(robot, scene, make_pancake_steps):
+    """During a step's control cycles the collector is off; after the run it is on again."""
+    seen: list[bool] = []
+    original = StepController.command
+
+    def command(self, q):
+        seen.append(gc.isenabled())
+        return original(self, q)
+
+    assert gc.isenabled()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(StepController, "command", command)
+        execute(make_pancake_steps()[:1], robot, scene, ExecutionOptions(step_timeout=0.2))
+    assert seen and not any(seen)
+    assert gc.isenabled()
+
+
+def test_the_collector_pause_restores_its_state_also_on_error():
+    @without_cyclic_gc
+    def fails():
+        assert not gc.isenabled()
+        raise ValueError("inside")
+
+    assert gc.isenabled()
+    with pytest.raises(ValueError, match="inside"):
+        fails()
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with pytest.raises(ValueError):
+            fails()
+        assert not gc.isenabled()  # it was off before: it stays off
+    finally:
+        gc.enable()
