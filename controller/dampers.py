@@ -78,6 +78,7 @@ class CollisionDampers:
         self._active_count = 0
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
+        self._witness = np.zeros((2 * self.size, 6))  # rows()'s buffer
         self._trial_data = model.createData()  # the look-ahead of safe_fraction
         self._trial_geometry = pin.GeometryData(collisions.geometry)
 
@@ -99,7 +100,7 @@ class CollisionDampers:
         else:
             moved = self._moved
             moved += self.pair_reach @ np.abs(q - last)
-            due = np.flatnonzero(moved >= self._slack).tolist()
+            due = (moved >= self._slack).nonzero()[0].tolist()
             if due:
                 geometry, geometry_data = self._geometry, self._geometry_data
                 pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
@@ -109,7 +110,7 @@ class CollisionDampers:
                     moved[i] = 0.0
                 self.queries += len(due)
         self._slack = slack = self.distances - self._activation
-        self._active = np.flatnonzero(slack < 0.0)
+        self._active = (slack < 0.0).nonzero()[0]
         self._active_count = self._active.shape[0]
         self._last_q = None if q is None else q.copy()
         return self.distances
@@ -137,7 +138,7 @@ class CollisionDampers:
         if approach is None:
             approach = self.approach_bound(qdot)
         gap = np.maximum(self.distances - self._safety, 0.0)
-        near = np.flatnonzero(gap + PENETRATION_TOLERANCE <= approach * dt)
+        near = (gap + PENETRATION_TOLERANCE <= approach * dt).nonzero()[0]
         if not near.size:
             return 1.0
         floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
@@ -163,8 +164,11 @@ class CollisionDampers:
         """``h`` [m/s] of the dampers of ``pairs`` (indices): ξ (d − d_s) / (d_i − d_s)."""
         return (self.distances[pairs] - self._safety[pairs]) * self._gain_per_span[pairs]
 
-    def needed(self, qdot: np.ndarray, approach: np.ndarray | None = None) -> np.ndarray:
-        """The pairs within d_i + :attr:`step_reach` whose damper ``qdot`` [rad/s] might violate.
+    def needed(
+        self, qdot: np.ndarray, approach: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs within d_i + :attr:`step_reach` whose damper ``qdot`` [rad/s] might
+        violate, and their ``h`` [m/s].
 
         ``|G_p q̇| <= R_p |q̇|`` (each column of a witness point's Jacobian is at most as long
         as the point's distance from that joint's axis, bounded by ``L_j``; module docstring),
@@ -172,37 +176,48 @@ class CollisionDampers:
         only the others need their row. ``approach``: :meth:`approach_bound` of ``qdot``.
         """
         active = self._active
+        limits = self.limits(active)
         if approach is None:
-            return active[self.pair_reach[active] @ np.abs(qdot) > self.limits(active)]
-        return active[approach[active] > self.limits(active)]
+            need = self.pair_reach[active] @ np.abs(qdot) > limits
+        else:
+            need = approach[active] > limits
+        return active[need], limits[need]
 
     def rows(
-        self, data: pin.Data, pairs: np.ndarray | None = None
+        self, data: pin.Data, pairs: np.ndarray | None = None, limits: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(G, h)`` of the dampers of ``pairs`` (indices; None: every pair within
         d_i + :attr:`step_reach`, see :mod:`.collision`; beyond d_i a row allows more than ξ and
         binds only a pair that could otherwise jump inside); needs the joint Jacobians in
-        ``data`` (``computeJointJacobians``) and the pairs' distances of this cycle.
+        ``data`` (``computeJointJacobians``) and the pairs' distances of this cycle; ``limits``
+        their ``h`` if the caller has them.
         """
         if pairs is None:
             pairs = self._active
-        limits = self.limits(pairs)
+        if limits is None:
+            limits = self.limits(pairs)
         if not pairs.shape[0]:
             return self._no_rows, limits
-        witness = []  # per row, [n, p × n] of witness point 1, then of point 2 (n: 1 -> 2)
+        count = pairs.shape[0]
+        witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
         results = self._results
-        for index in pairs.tolist():
+        for row, index in enumerate(pairs.tolist()):
             result = results[index]
-            nx, ny, nz = result.normal.tolist()
-            for point in (result.getNearestPoint1(), result.getNearestPoint2()):
-                px, py, pz = point.tolist()
-                witness.append(
-                    (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
-                )
+            nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
+            px, py, pz = result.getNearestPoint1().tolist()
+            witness[2 * row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
+            px, py, pz = result.getNearestPoint2().tolist()
+            witness[2 * row + 1] = (
+                nx,
+                ny,
+                nz,
+                py * nz - pz * ny,
+                pz * nx - px * nz,
+                px * ny - py * nx,
+            )
         # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        moved = (np.array(witness) @ data.J).reshape(-1, 2, self._model.nv) * self._masks[pairs]
-        rows = moved[:, 0] - moved[:, 1]
-        return rows, limits
+        moved = (witness @ data.J).reshape(count, 2, self._model.nv) * self._masks[pairs]
+        return moved[:, 0] - moved[:, 1], limits
 
 
 def _support_masks(model: pin.Model) -> np.ndarray:

@@ -24,6 +24,7 @@ on these 7-variable problems (about 30 µs against 12 µs on the benchmark machi
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -90,11 +91,11 @@ def _bounded(
     k = hard.h.shape[0]
     if shift is None:
         upper = np.concatenate((hard.upper, hard.h))
-        lower = np.concatenate((hard.lower, np.full(k, -_INFINITY)))
+        lower = np.concatenate((hard.lower, _unbounded(k)))
     else:
         offset = hard.h - hard.G @ shift if k else hard.h
         upper = np.concatenate((hard.upper - shift, offset))
-        lower = np.concatenate((hard.lower - shift, np.full(k, -_INFINITY)))
+        lower = np.concatenate((hard.lower - shift, _unbounded(k)))
     return _solve(hessian, cost, hard.G, upper, lower)
 
 
@@ -104,7 +105,7 @@ def project(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     x = _bounded(np.eye(nq), -qdot, hard, None)
     if x is None:
         return QPResult(np.zeros(nq), False, 0)
-    return QPResult(np.clip(x, hard.lower, hard.upper), True)
+    return QPResult(_clipped(x, hard), True)
 
 
 #: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
@@ -113,29 +114,36 @@ _KKT_TOLERANCE = 1e-12
 
 def project_fast(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     """:func:`project`, first by its closed form: with A the rows ``G q̇ <= h`` that ``qdot``
-    violates, ``x = q̇ − A_ᵀ μ`` with ``(A Aᵀ) μ = A q̇ − h_A`` is the projection when it is
-    certified by the KKT conditions (``μ >= 0``, every row and bound satisfied: then x is the
-    unique minimiser of the strictly convex ``½‖x − q̇‖²``). Otherwise (a bound or another row
-    binds, or A Aᵀ is singular) daqp solves it (:func:`project`)."""
+    violates (by ``e = A q̇ − h_A > 0``), ``x = q̇ − Aᵀ μ`` with ``(A Aᵀ) μ = e`` is the
+    projection when the KKT conditions certify it (``μ >= 0``, every row and bound satisfied,
+    the rows of A binding: then x is the unique minimiser of the strictly convex
+    ``½‖x − q̇‖²``). Otherwise (a bound or another row binds, or A Aᵀ is singular) daqp solves
+    it (:func:`project`)."""
     G, h = hard.G, hard.h
     excess = G @ qdot - h
     violated = excess > 0.0
-    rows = G[violated]
-    if rows.shape[0]:
+    rows, excess = G[violated], excess[violated]
+    count = rows.shape[0]
+    if count == 1:  # the common case: one row, μ = e / ‖a‖² (> 0)
+        row = rows[0]
+        norm = float(row @ row)
+        if not norm > 0.0:
+            return project(qdot, hard)
+        x = qdot - (float(excess[0]) / norm) * row
+    elif count:
         try:
-            multipliers = np.linalg.solve(rows @ rows.T, excess[violated])
-        except np.linalg.LinAlgError:
+            multipliers = np.linalg.solve(rows @ rows.T, excess)
+        except np.linalg.LinAlgError:  # parallel rows: A Aᵀ singular
+            return project(qdot, hard)
+        if not multipliers.min() >= 0.0:
             return project(qdot, hard)
         x = qdot - multipliers @ rows
-        slack = h - G @ x
-        if (
-            multipliers.min() >= 0.0
-            and slack.min() >= -_KKT_TOLERANCE
-            and slack[violated].max() <= _KKT_TOLERANCE * 1e3  # the violated rows bind
-            and (x >= hard.lower).all()
-            and (x <= hard.upper).all()
-        ):
-            return QPResult(x, True)
+        if not (np.abs(rows @ x - hard.h[violated]) <= _KKT_TOLERANCE * 1e3).all():
+            return project(qdot, hard)  # the solve lost the rows' equality (ill-conditioned)
+    else:
+        return project(qdot, hard)
+    if (G @ x <= h + _KKT_TOLERANCE).all() and (x >= hard.lower).all() and (x <= hard.upper).all():
+        return QPResult(x, True)
     return project(qdot, hard)
 
 
@@ -161,7 +169,7 @@ def solve_lexicographic(
         stages.append((None, np.asarray(secondary, dtype=float)))  # None: the identity rows
     if not stages:
         stages.append((np.zeros((0, nq)), np.zeros(0)))
-    x = np.zeros(nq)
+    x: np.ndarray | None = None  # the levels' solution so far (None: 0, nothing solved)
     basis: np.ndarray | None = None  # N: the free directions left so far (None: all)
     lam2 = damping * damping
     cut2 = max(damping, 1e-9) ** 2
@@ -170,8 +178,8 @@ def solve_lexicographic(
         if z is None:
             if index == 0:
                 return QPResult(np.zeros(nq), False, 0)
-            return QPResult(np.clip(x, hard.lower, hard.upper), False, index)
-        x = x + (z if basis is None else basis @ z)
+            return QPResult(_clipped(x, hard), False, index)
+        x = z if x is None else x + (z if basis is None else basis @ z)
         if index == len(stages) - 1 or not reduced.size:
             break
         eigenvalues, vectors = symmetric_eigh(reduced.T @ reduced)
@@ -179,35 +187,65 @@ def solve_lexicographic(
         basis = free if basis is None else basis @ free
         if basis.shape[1] == 0:
             break
-    return QPResult(np.clip(x, hard.lower, hard.upper), True)
+    return QPResult(_clipped(x, hard), True)
+
+
+def _clipped(x: np.ndarray, hard: HardConstraints) -> np.ndarray:
+    """``x`` [rad/s] clipped to the bounds (the solver's last rounding)."""
+    return np.minimum(np.maximum(x, hard.lower), hard.upper)
+
+
+@functools.lru_cache(maxsize=8)
+def _identity(n: int) -> np.ndarray:
+    """The (n, n) identity, read-only, cached."""
+    eye = np.eye(n)
+    eye.flags.writeable = False
+    return eye
 
 
 def _stage(
     rows: np.ndarray | None,
     target: np.ndarray,
-    x: np.ndarray,
+    x: np.ndarray | None,
     basis: np.ndarray | None,
     hard: HardConstraints,
     lam2: float,
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """One level in the free directions ``basis`` around the levels' solution ``x``:
+    """One level in the free directions ``basis`` around the levels' solution ``x`` (None: 0):
     ``min ‖A (x + N z) − b‖² + λ² ‖x + N z‖²`` under ``hard``; ``(A N, z)``, z None if
     infeasible. ``rows`` None: the identity."""
-    nq = x.shape[0]
-    if rows is None:
-        rows = np.eye(nq)
-    reduced = rows if basis is None else rows @ basis
+    identity = rows is None
+    if identity:
+        rows = _identity(hard.lower.shape[0])
+    if basis is None:
+        reduced = rows
+    elif identity:
+        reduced = basis  # I N = N
+    else:
+        reduced = rows @ basis
     r = reduced.shape[1]
     hessian = reduced.T @ reduced
     hessian.flat[:: r + 1] += max(lam2, 1e-12)
+    if x is None:  # nothing solved yet (x = 0, so basis is None too): the bounds as bounds
+        cost = -(reduced.T @ target) if rows.size else np.zeros(r)
+        return reduced, _bounded(hessian, cost, hard, None)
     cost = lam2 * (x if basis is None else basis.T @ x)
     if rows.size:
-        cost -= reduced.T @ (target - rows @ x)
+        cost -= reduced.T @ (target - (x if identity else rows @ x))
     if basis is None:  # nothing held yet: the bounds as bounds
         return reduced, _bounded(hessian, cost, hard, x)
     # the bounds on x + N z as two-sided rows N z, then the inequalities
     k = hard.h.shape[0]
     rows_z = np.vstack((basis, hard.G @ basis)) if k else basis
     upper = np.concatenate((hard.upper - x, hard.h - hard.G @ x))
-    lower = np.concatenate((hard.lower - x, np.full(k, -_INFINITY)))
+    lower = np.concatenate((hard.lower - x, _unbounded(k)))
     return reduced, _solve(hessian, cost, rows_z, upper, lower)
+
+
+_NO_LOWER = np.full(64, -_INFINITY)  # daqp's −∞, for one-sided rows (sliced, never written)
+_NO_LOWER.flags.writeable = False
+
+
+def _unbounded(k: int) -> np.ndarray:
+    """(k,) of daqp's −∞: the lower sides of k one-sided rows."""
+    return _NO_LOWER[:k] if k <= _NO_LOWER.shape[0] else np.full(k, -_INFINITY)

@@ -112,16 +112,17 @@ class SafeCommand:
                 qdot = self._projected(q, qdot, data, rows, limits)
             return self._look_ahead(q, qdot)
         approach = dampers.approach_bound(qdot)
-        pairs = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
+        pairs, limits = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
         if not pairs.size:
             return self._look_ahead(q, qdot, approach)
-        rows, limits = dampers.rows(data, pairs)
+        rows, limits = dampers.rows(data, pairs, limits)
         if (rows @ qdot <= limits + _DAMPER_SLACK).all():
             return self._look_ahead(q, qdot, approach)
         command = qdot
         while True:  # the projection onto the rows it might violate, until it violates no other
             qdot = self._projected(q, command, data, rows, limits)
-            more = np.setdiff1d(dampers.needed(qdot), pairs, assume_unique=True)
+            more, _ = dampers.needed(qdot)
+            more = np.setdiff1d(more, pairs, assume_unique=True)
             if not more.size:
                 return self._look_ahead(q, qdot)
             pairs = np.concatenate((pairs, more))

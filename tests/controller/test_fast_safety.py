@@ -55,7 +55,7 @@ def test_the_needed_rows_filter_equals_the_every_row_filter(robot, scene, make_p
             np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
             dampers = fast.dampers
             if dampers.active:
-                skipped += int(dampers.needed(qdot).size < dampers.active_count)
+                skipped += int(dampers.needed(qdot)[0].size < dampers.active_count)
             projected += int(not np.array_equal(got, qdot))
     assert skipped > 0 and projected > 0
     assert fast.fallbacks == full.fallbacks
