@@ -118,15 +118,14 @@ class SafeCommand:
         rows, limits = dampers.rows(data, pairs, limits)
         if (rows @ qdot <= limits + _DAMPER_SLACK).all():
             return self._look_ahead(q, qdot, approach)
-        command = qdot
+        command, chosen = qdot, pairs.tolist()
         while True:  # the projection onto the rows it might violate, until it violates no other
             qdot = self._projected(q, command, data, rows, limits)
-            more, _ = dampers.needed(qdot)
-            more = np.setdiff1d(more, pairs, assume_unique=True)
-            if not more.size:
+            more = [p for p in dampers.needed(qdot)[0].tolist() if p not in chosen]
+            if not more:
                 return self._look_ahead(q, qdot)
-            pairs = np.concatenate((pairs, more))
-            rows, limits = dampers.rows(data, pairs)
+            chosen += more
+            rows, limits = dampers.rows(data, np.array(chosen))
 
     def _projected(
         self, q: np.ndarray, qdot: np.ndarray, data: pin.Data, rows: np.ndarray, limits: np.ndarray

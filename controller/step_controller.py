@@ -78,9 +78,11 @@ class StepController:
         #: the dead-zone mode's solve (levels as row ranges)
         self.cycle = DlsCycle(robot, opts, priority_levels(chains))
         important = self.rows.batch.important  # the stacked row of each of the batch's rows
-        self._qp_rows = [
+        self._qp_rows: list[np.ndarray | None] = [
             np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
         ]
+        if len(self._qp_rows) == 1 and self._qp_rows[0].size == important.size:
+            self._qp_rows = [None]  # one level of all the batch's rows: no copy each cycle
         #: the plan's hard axis ranges (QP mode only)
         self.hard_ranges = HardRanges(chains, opts.dt)
         self._states: tuple[ChainState, ...] | None = None
@@ -137,7 +139,10 @@ class StepController:
         rows = self.rows
         if self.fast and not rows.force_chains:  # the batch's rows of the important axes
             matrix, target = rows.batch.rows, rows.batch.targets
-            levels = [(matrix[index], target[index]) for index in self._qp_rows]
+            levels = [
+                (matrix, target) if index is None else (matrix[index], target[index])
+                for index in self._qp_rows
+            ]
         else:
             rows.fill_arrays()
             weights = rows.weights
