@@ -71,6 +71,8 @@ class CollisionDampers:
         support = _support_masks(model)
         #: (pairs, 2, nv): 1 on the joints that move shape 1, shape 2 of each pair
         self._masks = np.stack((support[joints[:, 0]], support[joints[:, 1]]), axis=1)
+        #: per pair: its second shape moves with no joint (a scene object; G has no J_p2 term)
+        self._static_second = ~self._masks[:, 1].any(axis=1)
         self._last_q: np.ndarray | None = None
         self._moved = np.zeros(self.size)  # motion bound [m] since each pair's measurement
         self._slack = np.zeros(self.size)  # d − d_a [m] at that measurement
@@ -199,8 +201,16 @@ class CollisionDampers:
         if not pairs.shape[0]:
             return self._no_rows, limits
         count = pairs.shape[0]
-        witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
         results = self._results
+        if self._static_second[pairs].all():  # shape 2 of every pair is a scene object
+            witness = self._witness[:count]  # per row, [n, p × n] of witness point 1
+            for row, index in enumerate(pairs.tolist()):
+                result = results[index]
+                nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
+                px, py, pz = result.getNearestPoint1().tolist()
+                witness[row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
+            return (witness @ data.J) * self._masks[pairs, 0], limits
+        witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
         for row, index in enumerate(pairs.tolist()):
             result = results[index]
             nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2

@@ -6,8 +6,11 @@ from __future__ import annotations
 import gc
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from symbolink.controller import DamperParameters, ExecutionOptions, StepController, execute, qp
+from symbolink.controller.collision import CollisionModel
+from symbolink.controller.dampers import CollisionDampers
 from symbolink.controller.qp import HardConstraints, project, project_fast
 from symbolink.controller.realtime import without_cyclic_gc
 from symbolink.controller.safe_command import SafeCommand
@@ -125,3 +128,22 @@ def test_the_collector_pause_restores_its_state_also_on_error():
         assert not gc.isenabled()  # it was off before: it stays off
     finally:
         gc.enable()
+
+
+def test_rows_of_object_pairs_alone_equal_those_among_self_pairs(robot, scene):
+    """A damper row of a robot-object pair is the same whether it is computed alone (the
+    object's witness point has no Jacobian term) or together with self-collision pairs."""
+    model = CollisionModel(robot, scene, DamperParameters())
+    dampers = CollisionDampers(model, robot.model)
+    kinds = np.array([p.kind for p in model.pairs])
+    objects, selves = np.flatnonzero(kinds == "object"), np.flatnonzero(kinds == "self")
+    data = robot.model.createData()
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        q = rng.uniform(robot.q_lower, robot.q_upper)
+        pin.computeJointJacobians(robot.model, data, q)
+        dampers.measure(data)
+        alone, _ = dampers.rows(data, objects)
+        mixed, _ = dampers.rows(data, np.concatenate((objects, selves[:3])))
+        np.testing.assert_allclose(alone, mixed[: objects.size], rtol=0, atol=1e-12)
+        assert np.abs(alone).max() > 0  # the rows are not trivially zero
