@@ -37,6 +37,8 @@ from .step_reports import chain_reports, rank_findings
 from .step_setup import build_chains, contact_pairs, priority_levels, spring_pairs
 from .task import ChainState
 
+_FLOAT64 = np.dtype(np.float64)  # numpy's dtype objects of the builtin types are singletons
+
 
 class StepController:
     """The controller of one step: :meth:`command` is one control cycle.
@@ -101,11 +103,13 @@ class StepController:
     # -- one cycle ------------------------------------------------------------------------------
     def _checked(self, q: np.ndarray) -> np.ndarray:
         """``q`` if it is a finite float array of shape (nq,); else converted or refused."""
+        # q·q is finite only if every entry is (NaN and ±inf propagate; a huge finite q whose
+        # square overflows takes the checked path, which accepts it)
         if (
             q.__class__ is np.ndarray
             and q.shape == self._q_shape
-            and q.dtype == np.float64
-            and math.isfinite(float(q.sum()))
+            and q.dtype is _FLOAT64
+            and math.isfinite(q.dot(q))
         ):
             return q
         return self.robot.check_configuration(q)
