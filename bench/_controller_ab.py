@@ -1,5 +1,7 @@
 """A/B of the controller cycle: this checkout's ``StepController.command`` against another
 checkout's (``--baseline DIR``, e.g. the main branch's work tree), in the same process.
+Not one of ``make bench``'s figures (the leading underscore: it needs a second checkout);
+run it as ``.venv/bin/python bench/_controller_ab.py --baseline ../main``.
 
 The same step, model and configurations as ``bench/controller.py`` (its harness: the visited
 configurations, warm-up, the interleaved timing with the garbage collector frozen), for the
