@@ -29,7 +29,11 @@ Pinocchio's; visuals discarded, fixed links kept as bodies): ``configuration.upd
 ``mink.solve_ik`` with one ``FrameTask`` on the blade body and its configuration and velocity
 limits, no collision avoidance. Targets: ours (DLS) <= 0.35x Pink's median, p99 <= 2x median,
 p99.9 <= 100 µs; ``ratio_qp_pink`` <= 1.0. The machine may be shared while it runs (the figures
-in docs/ say so where it was). Last line: JSON.
+in docs/ say so where it was). The targets are judged on the wall times above; ``cpu_us`` adds,
+per series, the calling thread's CPU time of each call (``time.thread_time_ns``), which leaves
+out the time the thread was preempted, to tell a loaded machine's tail from our own.
+``bench/_controller_ab.py --baseline DIR`` times this cycle against another checkout's.
+Last line: JSON.
 """
 
 from __future__ import annotations
