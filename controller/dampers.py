@@ -7,7 +7,8 @@ penetration depth); the damper rows are ``G q̇ <= h`` with ``G`` (k, nq) [m/rad
 Which pairs are measured each cycle (a conservative broad phase): no point of a shape moves
 further than ``Σ_j L_j |Δq_j|`` when the joints move by ``Δq``, with ``L_j`` [m] a bound on
 the distance from joint j to any point of that shape (0 for a joint that does not carry it;
-segment lengths + the shape's offset and bounding radius, configuration-independent). Two
+segment lengths + the distance to the centre of the shape's bounding sphere and its radius,
+configuration-independent). Two
 shapes therefore approach by at most ``Σ_j R_pj |Δq_j|`` with ``R_pj = L_j(a) + L_j(b)`` the
 pair's reach (a (pairs, nv) matrix, computed once). A pair measured at distance ``d`` is
 measured again only once its accumulated motion bound reaches ``d − d_a``, with
@@ -15,13 +16,16 @@ measured again only once its accumulated motion bound reaches ``d − d_a``, wit
 largest approach of that pair in one cycle at the velocity limits); until then it cannot be
 inside ``d_a``. Pairs inside ``d_a`` are measured every cycle, so every damper acts on a fresh
 distance and every penetration is seen; a pair farther away keeps its last measured value.
-Damper rows are set up for every pair within ``d_a`` (a handful: the others cannot come within
-``d_i`` in one cycle).
+Damper rows are set up for the pairs within ``d_a`` (a handful: the others cannot come within
+``d_i`` in one cycle), and of those only for the ones a command might violate
+(:meth:`CollisionDampers.needed`: ``|G_p q̇| <= R_p |q̇|``, so ``R_p |q̇| <= h_p`` satisfies the
+row whatever the witness points).
 
 The damper rows are computed from the joint Jacobians of ``computeJointJacobians`` (world =
 base frame) in one vectorised product: for a witness point ``p`` on a shape carried by joint
 ``a``, ``nᵀ J_p = (nᵀ J_lin + (p × n)ᵀ J_ang) ⊙ m_a`` with ``m_a`` the mask of the joints that
-move joint ``a`` (its support).
+move joint ``a`` (its support). A scene object's witness point moves with no joint: the rows
+of robot-object pairs need witness point 1 only.
 """
 
 from __future__ import annotations

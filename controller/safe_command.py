@@ -2,8 +2,9 @@
 
 * ``mode="dls"`` (the default, the paper's controller): the dead-zone damped least-squares
   command is kept when it satisfies every collision damper; otherwise it is replaced by the
-  closest joint velocity that satisfies them and the joint bounds (:func:`.qp.project`), so the
-  dampers act as the highest priority above the task hierarchy.
+  closest joint velocity that satisfies them and the joint bounds (:func:`.qp.project`; its
+  certified closed form :func:`.qp.project_fast` first, and only the rows the command might
+  violate), so the dampers act as the highest priority above the task hierarchy.
 * ``mode="qp"``: the task levels are solved by :func:`.qp.solve_lexicographic` under the same
   hard constraints.
 
