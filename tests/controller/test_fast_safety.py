@@ -147,3 +147,34 @@ def test_rows_of_object_pairs_alone_equal_those_among_self_pairs(robot, scene):
         mixed, _ = dampers.rows(data, np.concatenate((objects, selves[:3])))
         np.testing.assert_allclose(alone, mixed[: objects.size], rtol=0, atol=1e-12)
         assert np.abs(alone).max() > 0  # the rows are not trivially zero
+
+
+def test_the_broad_phase_finds_the_pairs_within_reach_on_random_walks(robot, scene):
+    """On random joint-space walks at up to the velocity limits (200 Hz, a new direction now
+    and then, a jump between walks), the pairs the broad phase has within d_i + step_reach are
+    those that measuring every pair finds there (up to coal's 1e-5 m between calls), with their
+    fresh distances."""
+    model = CollisionModel(robot, scene, DamperParameters(), (("spatula.blade", "pancake"),))
+    culled, full = CollisionDampers(model, robot.model), CollisionDampers(model, robot.model)
+    reach = DamperParameters().influence_distance + culled.step_reach
+    data = robot.model.createData()
+    rng = np.random.default_rng(21)
+    step = robot.velocity_limit * 0.005
+    within = 0
+    for _ in range(6):
+        q = rng.uniform(robot.q_lower, robot.q_upper)
+        direction = rng.uniform(-1.0, 1.0, robot.nq)
+        for _ in range(250):
+            if rng.random() < 0.05:
+                direction = rng.uniform(-1.0, 1.0, robot.nq)
+            q = np.clip(q + direction * step, robot.q_lower, robot.q_upper)
+            pin.computeJointJacobians(robot.model, data, q)
+            fast = culled.measure(data, q)
+            exact = full.measure(data)
+            inside = exact < reach - 1e-5
+            assert (fast[inside] < reach[inside]).all()
+            np.testing.assert_allclose(fast[inside], exact[inside], rtol=0, atol=1e-5)
+            assert (exact[fast < reach] < reach[fast < reach] + 1e-5).all()
+            within += int(inside.sum())
+    assert within > 0
+    assert culled.queries < 0.5 * full.queries
