@@ -7,7 +7,8 @@ penetration depth); the damper rows are ``G q̇ <= h`` with ``G`` (k, nq) [m/rad
 Which pairs are measured each cycle (a conservative broad phase): no point of a shape moves
 further than ``Σ_j L_j |Δq_j|`` when the joints move by ``Δq``, with ``L_j`` [m] a bound on
 the distance from joint j to any point of that shape (0 for a joint that does not carry it;
-segment lengths + the shape's offset and bounding radius, configuration-independent). Two
+segment lengths + the distance to the centre of the shape's bounding sphere and its radius,
+configuration-independent). Two
 shapes therefore approach by at most ``Σ_j R_pj |Δq_j|`` with ``R_pj = L_j(a) + L_j(b)`` the
 pair's reach (a (pairs, nv) matrix, computed once). A pair measured at distance ``d`` is
 measured again only once its accumulated motion bound reaches ``d − d_a``, with
@@ -15,13 +16,16 @@ measured again only once its accumulated motion bound reaches ``d − d_a``, wit
 largest approach of that pair in one cycle at the velocity limits); until then it cannot be
 inside ``d_a``. Pairs inside ``d_a`` are measured every cycle, so every damper acts on a fresh
 distance and every penetration is seen; a pair farther away keeps its last measured value.
-Damper rows are set up for every pair within ``d_a`` (a handful: the others cannot come within
-``d_i`` in one cycle).
+Damper rows are set up for the pairs within ``d_a`` (a handful: the others cannot come within
+``d_i`` in one cycle), and of those only for the ones a command might violate
+(:meth:`CollisionDampers.needed`: ``|G_p q̇| <= R_p |q̇|``, so ``R_p |q̇| <= h_p`` satisfies the
+row whatever the witness points).
 
 The damper rows are computed from the joint Jacobians of ``computeJointJacobians`` (world =
 base frame) in one vectorised product: for a witness point ``p`` on a shape carried by joint
 ``a``, ``nᵀ J_p = (nᵀ J_lin + (p × n)ᵀ J_ang) ⊙ m_a`` with ``m_a`` the mask of the joints that
-move joint ``a`` (its support).
+move joint ``a`` (its support). A scene object's witness point moves with no joint: the rows
+of robot-object pairs need witness point 1 only.
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .collision import PENETRATION_TOLERANCE, CollisionModel, Penetration
+from .collision import PENETRATION_TOLERANCE, CollisionModel
+from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -50,7 +55,6 @@ class CollisionDampers:
         self._gain_per_span = parameters.gain / np.maximum(
             parameters.influence_distance - collisions.safety, 1e-9
         )
-        self._limits = np.zeros(len(collisions.pairs))
         self._no_rows = np.zeros((0, model.nv))
         self._no_rows.flags.writeable = False
         self.size = len(collisions.pairs)
@@ -71,11 +75,16 @@ class CollisionDampers:
         support = _support_masks(model)
         #: (pairs, 2, nv): 1 on the joints that move shape 1, shape 2 of each pair
         self._masks = np.stack((support[joints[:, 0]], support[joints[:, 1]]), axis=1)
+        #: per pair: its second shape moves with no joint (a scene object; G has no J_p2 term)
+        self._static_second = ~self._masks[:, 1].any(axis=1)
         self._last_q: np.ndarray | None = None
         self._moved = np.zeros(self.size)  # motion bound [m] since each pair's measurement
         self._slack = np.zeros(self.size)  # d − d_a [m] at that measurement
+        self._active = np.zeros(0, dtype=np.intp)  # the pairs with d < d_a
+        self._active_count = 0
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
+        self._witness = np.zeros((2 * self.size, 6))  # rows()'s buffer
         self._trial_data = model.createData()  # the look-ahead of safe_fraction
         self._trial_geometry = pin.GeometryData(collisions.geometry)
 
@@ -87,52 +96,58 @@ class CollisionDampers:
         """
         if not self.size:
             return self.distances
-        if q is None or self._last_q is None:
+        last = self._last_q
+        if q is None or last is None:
             pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
             pin.computeDistances(self._geometry, self._geometry_data)
             self.distances = np.array([r.min_distance for r in self._results])
             self._moved[:] = 0.0
             self.queries += self.size
         else:
-            self._moved += self.pair_reach @ np.abs(q - self._last_q)
-            due = np.flatnonzero(self._moved >= self._slack)
-            if due.size:
+            moved = self._moved
+            moved += self.pair_reach @ np.abs(q - last)
+            due = (moved >= self._slack).nonzero()[0].tolist()
+            if due:
                 geometry, geometry_data = self._geometry, self._geometry_data
                 pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
-                self.distances[due] = [
-                    pin.computeDistance(geometry, geometry_data, i).min_distance
-                    for i in due.tolist()
-                ]
-                self._moved[due] = 0.0
-                self.queries += due.size
-        self._slack = self.distances - self._activation
-        self._limits = (self.distances - self._safety) * self._gain_per_span  # h per pair
-        self._last_q = None if q is None else np.array(q, dtype=float)
+                compute, distances = pin.computeDistance, self.distances
+                for i in due:
+                    distances[i] = compute(geometry, geometry_data, i).min_distance
+                    moved[i] = 0.0
+                self.queries += len(due)
+        self._slack = slack = self.distances - self._activation
+        self._active = (slack < 0.0).nonzero()[0]
+        self._active_count = self._active.shape[0]
+        self._last_q = None if q is None else q.copy()
         return self.distances
 
     @property
     def active_count(self) -> int:
         """How many pairs are within their activation distance d_i + :attr:`step_reach`."""
-        return int((self._slack < 0.0).sum())
+        return self._active_count
 
     @property
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
-        return bool(self.size) and bool((self._slack < 0.0).any())
+        return self._active_count > 0
 
-    def safe_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> float:
+    def safe_fraction(
+        self, q: np.ndarray, qdot: np.ndarray, dt: float, approach: np.ndarray | None = None
+    ) -> float:
         """The largest α of 1, ½, ¼, …, 1/16 (else 0) such that after ``q + α q̇ dt`` every pair
         the command can reach keeps ``d' >= min(d, d_s) − 1e-6`` [m], measured by coal at that
         configuration (the damper rows are linear; near a shape's edge or at full speed the
-        true distance can drop faster than they predict). Scaling q̇ keeps every bound."""
+        true distance can drop faster than they predict). Scaling q̇ keeps every bound.
+        ``approach``: :meth:`approach_bound` of ``qdot`` [m/s] if the caller has it."""
         # only a pair closer to its floor than the command's rigorous one-cycle approach bound
-        # (R |Δq|, chords included) can end below it
-        floor = np.minimum(self.distances, self._safety) - PENETRATION_TOLERANCE
-        reach = self.approach_bound(qdot) * dt
-        near = np.flatnonzero(self.distances - floor <= reach)
+        # (R |Δq|, chords included) can end below it: d − floor = max(d − d_s, 0) + 1e-6
+        if approach is None:
+            approach = self.approach_bound(qdot)
+        gap = np.maximum(self.distances - self._safety, 0.0)
+        near = (gap + PENETRATION_TOLERANCE <= approach * dt).nonzero()[0]
         if not near.size:
             return 1.0
-        floor = floor[near]
+        floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
         model, data = self._model, self._trial_data
         geometry, trial = self._geometry, self._trial_geometry
         alpha = 1.0
@@ -151,29 +166,72 @@ class CollisionDampers:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
         return self.pair_reach @ np.abs(qdot)
 
-    def rows(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """``(G, h)`` of the dampers of the pairs within d_i + :attr:`step_reach` (see
-        :mod:`.collision`; beyond d_i a row allows more than ξ and binds only a pair that could
-        otherwise jump inside); needs the joint Jacobians in ``data`` (``computeJointJacobians``).
+    def limits(self, pairs: np.ndarray) -> np.ndarray:
+        """``h`` [m/s] of the dampers of ``pairs`` (indices): ξ (d − d_s) / (d_i − d_s)."""
+        return (self.distances[pairs] - self._safety[pairs]) * self._gain_per_span[pairs]
+
+    def needed(
+        self, qdot: np.ndarray, approach: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs within d_i + :attr:`step_reach` whose damper ``qdot`` [rad/s] might
+        violate, and their ``h`` [m/s].
+
+        ``|G_p q̇| <= R_p |q̇|`` (each column of a witness point's Jacobian is at most as long
+        as the point's distance from that joint's axis, bounded by ``L_j``; module docstring),
+        so a pair with ``R_p |q̇| <= h_p`` satisfies its row whatever the witness points are;
+        only the others need their row. ``approach``: :meth:`approach_bound` of ``qdot``.
         """
-        active = np.flatnonzero(self._slack < 0.0)
-        limits = self._limits[active]
-        if not active.size:
+        active = self._active
+        limits = self.limits(active)
+        if approach is None:
+            need = self.pair_reach[active] @ np.abs(qdot) > limits
+        else:
+            need = approach[active] > limits
+        return active[need], limits[need]
+
+    def rows(
+        self, data: pin.Data, pairs: np.ndarray | None = None, limits: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(G, h)`` of the dampers of ``pairs`` (indices; None: every pair within
+        d_i + :attr:`step_reach`, see :mod:`.collision`; beyond d_i a row allows more than ξ and
+        binds only a pair that could otherwise jump inside); needs the joint Jacobians in
+        ``data`` (``computeJointJacobians``) and the pairs' distances of this cycle; ``limits``
+        their ``h`` if the caller has them.
+        """
+        if pairs is None:
+            pairs = self._active
+        if limits is None:
+            limits = self.limits(pairs)
+        if not pairs.shape[0]:
             return self._no_rows, limits
-        witness = []  # per row, [n, p × n] of witness point 1, then of point 2 (n: 1 -> 2)
+        count = pairs.shape[0]
         results = self._results
-        for index in active.tolist():
+        if self._static_second[pairs].all():  # shape 2 of every pair is a scene object
+            witness = self._witness[:count]  # per row, [n, p × n] of witness point 1
+            for row, index in enumerate(pairs.tolist()):
+                result = results[index]
+                nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
+                px, py, pz = result.getNearestPoint1().tolist()
+                witness[row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
+            return (witness @ data.J) * self._masks[pairs, 0], limits
+        witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
+        for row, index in enumerate(pairs.tolist()):
             result = results[index]
-            nx, ny, nz = result.normal.tolist()
-            for point in (result.getNearestPoint1(), result.getNearestPoint2()):
-                px, py, pz = point.tolist()
-                witness.append(
-                    (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
-                )
+            nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
+            px, py, pz = result.getNearestPoint1().tolist()
+            witness[2 * row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
+            px, py, pz = result.getNearestPoint2().tolist()
+            witness[2 * row + 1] = (
+                nx,
+                ny,
+                nz,
+                py * nz - pz * ny,
+                pz * nx - px * nz,
+                px * ny - py * nx,
+            )
         # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        moved = (np.array(witness) @ data.J).reshape(-1, 2, self._model.nv) * self._masks[active]
-        rows = moved[:, 0] - moved[:, 1]
-        return rows, limits
+        moved = (witness @ data.J).reshape(count, 2, self._model.nv) * self._masks[pairs]
+        return moved[:, 0] - moved[:, 1], limits
 
 
 def _support_masks(model: pin.Model) -> np.ndarray:
@@ -202,40 +260,12 @@ def _shape_reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
             continue
         shape = item.geometry
         shape.computeLocalAABB()
-        span = float(np.linalg.norm(item.placement.translation)) + float(shape.aabb_radius)
+        # every point of the shape is within the bounding sphere (centre, radius) of its AABB
+        centre = item.placement.act(np.asarray(shape.aabb_center))
+        span = float(np.linalg.norm(centre)) + float(shape.aabb_radius)
         while joint > 0:  # up the chain: the shape is within span of this joint's origin
             velocity_index = model.joints[joint].idx_v
             reach[index, velocity_index] = span + (1.0 if prismatic[velocity_index] else 0.0)
             span += float(np.linalg.norm(model.jointPlacements[joint].translation))
             joint = model.parents[joint]
     return reach
-
-
-class DistanceRecord:
-    """What a step saw: the smallest distance [m] per pair and every penetration (one entry
-    per pair and entry into the other shape, with its deepest depth)."""
-
-    def __init__(self, collisions: CollisionModel) -> None:
-        self.pairs = tuple((p.first, p.second) for p in collisions.pairs)
-        self.minimum = np.full(len(self.pairs), np.inf)
-        self._inside: dict[int, int] = {}  # pair -> index of its open penetration
-        self.penetrations: list[Penetration] = []
-
-    def observe(self, time: float, distances: np.ndarray) -> None:
-        """Record the distances [m] of one cycle at ``time`` [s]."""
-        if not distances.size:
-            return
-        np.minimum(self.minimum, distances, out=self.minimum)
-        inside = np.flatnonzero(distances < -PENETRATION_TOLERANCE)
-        for index in list(self._inside):
-            if index not in inside:
-                del self._inside[index]
-        for index in inside.tolist():
-            depth = float(-distances[index])
-            open_entry = self._inside.get(index)
-            if open_entry is None:
-                self._inside[index] = len(self.penetrations)
-                self.penetrations.append(Penetration(self.pairs[index], depth, time))
-            elif depth > self.penetrations[open_entry].depth:
-                entry = self.penetrations[open_entry]
-                self.penetrations[open_entry] = entry._replace(depth=depth)

@@ -2,8 +2,9 @@
 
 * ``mode="dls"`` (the default, the paper's controller): the dead-zone damped least-squares
   command is kept when it satisfies every collision damper; otherwise it is replaced by the
-  closest joint velocity that satisfies them and the joint bounds (:func:`.qp.project`), so the
-  dampers act as the highest priority above the task hierarchy.
+  closest joint velocity that satisfies them and the joint bounds (:func:`.qp.project`; its
+  certified closed form :func:`.qp.project_fast` first, and only the rows the command might
+  violate), so the dampers act as the highest priority above the task hierarchy.
 * ``mode="qp"``: the task levels are solved by :func:`.qp.solve_lexicographic` under the same
   hard constraints.
 
@@ -25,7 +26,7 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
-from .qp import HardConstraints, project, solve_lexicographic
+from .qp import HardConstraints, project, project_fast, solve_lexicographic
 from .robot_model import RobotModel
 from .scene import Scene
 
@@ -38,7 +39,11 @@ class SafeCommand:
     ``compliant`` = pairs left to the spring contact model (see :class:`.CollisionModel`).
 
     ``dampers`` None: no collision checking (a robot without ``<collision>`` shapes, or
-    collisions switched off).
+    collisions switched off). ``fast`` (the default): the DLS command is checked against the
+    rows it might violate only (:meth:`.CollisionDampers.needed`: every other row holds by the
+    approach bound), projected onto them — by the certified closed form where it applies
+    (:func:`.qp.project_fast`) — and onto more if the projection might violate those; the
+    result is the projection onto all rows. False: every row within reach, projected by daqp.
     """
 
     def __init__(
@@ -49,6 +54,8 @@ class SafeCommand:
         parameters: DamperParameters | None,
         contacts: tuple[tuple[str, str], ...] = (),
         compliant: tuple[tuple[str, str], ...] = (),
+        *,
+        fast: bool = True,
     ) -> None:
         self._q_lower = robot.q_lower
         self._q_upper = robot.q_upper
@@ -65,6 +72,9 @@ class SafeCommand:
         #: (cycle, level) of every cycle whose QP had no solution (level 0 = nothing feasible)
         self.fallbacks: list[tuple[int, int]] = []
         self.cycle = 0
+        #: the DLS command's projection: the closed form where certified (fast) or daqp
+        self._fast = fast
+        self._project = project_fast if fast else project
 
     def hard(
         self,
@@ -97,19 +107,45 @@ class SafeCommand:
         dampers.measure(data, q)
         if not dampers.active:
             return qdot
-        rows, limits = dampers.rows(data)  # a handful: pairs within their activation distance
-        if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
-            result = project(qdot, self.hard(q, data, rows=(rows, limits)))
-            if not result.feasible:
-                self.fallbacks.append((self.cycle - 1, 0))
-            qdot = result.velocity
-        return self._look_ahead(q, qdot)
+        if not self._fast:  # every damper row within reach
+            rows, limits = dampers.rows(data)
+            if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
+                qdot = self._projected(q, qdot, data, rows, limits)
+            return self._look_ahead(q, qdot)
+        approach = dampers.approach_bound(qdot)
+        pairs, limits = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
+        if not pairs.size:
+            return self._look_ahead(q, qdot, approach)
+        rows, limits = dampers.rows(data, pairs, limits)
+        if (rows @ qdot <= limits + _DAMPER_SLACK).all():
+            return self._look_ahead(q, qdot, approach)
+        command, chosen = qdot, pairs.tolist()
+        while True:  # the projection onto the rows it might violate, until it violates no other
+            qdot = self._projected(q, command, data, rows, limits)
+            more = [p for p in dampers.needed(qdot)[0].tolist() if p not in chosen]
+            if not more:
+                return self._look_ahead(q, qdot)
+            chosen += more
+            rows, limits = dampers.rows(data, np.array(chosen))
 
-    def _look_ahead(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near)."""
+    def _projected(
+        self, q: np.ndarray, qdot: np.ndarray, data: pin.Data, rows: np.ndarray, limits: np.ndarray
+    ) -> np.ndarray:
+        """``qdot`` projected onto the bounds and the rows ``G q̇ <= h`` (a fallback recorded
+        when they cannot all hold)."""
+        result = self._project(qdot, self.hard(q, data, rows=(rows, limits)))
+        if not result.feasible:
+            self.fallbacks.append((self.cycle - 1, 0))
+        return result.velocity
+
+    def _look_ahead(
+        self, q: np.ndarray, qdot: np.ndarray, approach: np.ndarray | None = None
+    ) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.safe_fraction` (1 when nothing is near);
+        ``approach`` its approach bounds if known."""
         if self.dampers is None:
             return qdot
-        alpha = self.dampers.safe_fraction(q, qdot, self._dt)
+        alpha = self.dampers.safe_fraction(q, qdot, self._dt, approach)
         return qdot if alpha == 1.0 else qdot * alpha
 
     def solve(

@@ -37,6 +37,8 @@ from .step_reports import chain_reports, rank_findings
 from .step_setup import build_chains, contact_pairs, priority_levels, spring_pairs
 from .task import ChainState
 
+_FLOAT64 = np.dtype(np.float64)  # numpy's dtype objects of the builtin types are singletons
+
 
 class StepController:
     """The controller of one step: :meth:`command` is one control cycle.
@@ -78,9 +80,11 @@ class StepController:
         #: the dead-zone mode's solve (levels as row ranges)
         self.cycle = DlsCycle(robot, opts, priority_levels(chains))
         important = self.rows.batch.important  # the stacked row of each of the batch's rows
-        self._qp_rows = [
+        self._qp_rows: list[np.ndarray | None] = [
             np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
         ]
+        if len(self._qp_rows) == 1 and self._qp_rows[0].size == important.size:
+            self._qp_rows = [None]  # one level of all the batch's rows: no copy each cycle
         #: the plan's hard axis ranges (QP mode only)
         self.hard_ranges = HardRanges(chains, opts.dt)
         self._states: tuple[ChainState, ...] | None = None
@@ -93,16 +97,19 @@ class StepController:
             opts.dampers if opts.collisions else None,
             contact_pairs(step, scene),
             spring_pairs(step, scene),
+            fast=fast,
         )
 
     # -- one cycle ------------------------------------------------------------------------------
     def _checked(self, q: np.ndarray) -> np.ndarray:
         """``q`` if it is a finite float array of shape (nq,); else converted or refused."""
+        # q·q is finite only if every entry is (NaN and ±inf propagate; a huge finite q whose
+        # square overflows takes the checked path, which accepts it)
         if (
             q.__class__ is np.ndarray
             and q.shape == self._q_shape
-            and q.dtype == np.float64
-            and math.isfinite(float(q.sum()))
+            and q.dtype is _FLOAT64
+            and math.isfinite(q.dot(q))
         ):
             return q
         return self.robot.check_configuration(q)
@@ -136,7 +143,10 @@ class StepController:
         rows = self.rows
         if self.fast and not rows.force_chains:  # the batch's rows of the important axes
             matrix, target = rows.batch.rows, rows.batch.targets
-            levels = [(matrix[index], target[index]) for index in self._qp_rows]
+            levels = [
+                (matrix, target) if index is None else (matrix[index], target[index])
+                for index in self._qp_rows
+            ]
         else:
             rows.fill_arrays()
             weights = rows.weights
