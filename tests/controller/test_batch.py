@@ -108,9 +108,11 @@ def test_batched_cycle_equals_the_reference_cycle(name, dt, make_chain, robot, s
     for q in _configurations(robot, rng, 60 if dt == 0.005 else 20):
         qdot = fast.command(q)
         expected = reference.command(q)
-        # the two solve the same damped system by different factorisations; with λ = 1e-3 its
-        # condition number reaches ~1e8, so they agree to ~1e-8, not to the last digit
-        np.testing.assert_allclose(qdot, expected, rtol=1e-6, atol=1e-7)
+        # the two solve the same damped system by different factorisations (and the BLAS kernel
+        # is picked per CPU). With λ = 1e-3 and a row singular value of 68.7 (the 'box' step)
+        # its condition number (σ_max/λ)² reaches ~4.7e9, so two backward-stable solutions
+        # agree to about cond·ε·|q̇| ≈ 4.7e9 · 1.1e-16 · 2.5 ≈ 1.3e-6, not to the last digit
+        np.testing.assert_allclose(qdot, expected, rtol=1e-6, atol=2e-6)
         assert fast.complete == reference.complete
         for a, b in zip(fast.states, reference.states, strict=True):
             for field in a._fields:
