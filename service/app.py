@@ -134,6 +134,9 @@ def create_app(
         lifespan=lifespan,
         docs_url=None,  # served offline by install_api_docs
         redoc_url=None,  # not served: ReDoc fetches its logo from a CDN (api_docs.py)
+        # FastAPI's native OpenTelemetry hooks are off: the service's metrics are Prometheus
+        # (metrics.py), and the hooks asked the global providers on every request.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
     )
     app.state.services = services
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]

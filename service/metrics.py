@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Collection
+from typing import Any
 
 from prometheus_client import (
     CONTENT_TYPE_LATEST,
@@ -120,6 +121,20 @@ class MetricsMiddleware:
         self.app = app
         self.metrics = metrics
         self.routes = frozenset(routes)
+        #: (method, route, status) → its counter and histogram children: ``labels()`` looks
+        #: them up under a lock each time. As bounded as the registry's own label values.
+        self._children: dict[tuple[str, str, str], tuple[Any, Any]] = {}
+
+    def _record(self, method: str, route: str, status: str, seconds: float) -> None:
+        children = self._children.get((method, route, status))
+        if children is None:
+            children = (
+                self.metrics.requests.labels(method=method, route=route, status=status),
+                self.metrics.latency.labels(method=method, route=route),
+            )
+            self._children[(method, route, status)] = children
+        children[0].inc()
+        children[1].observe(seconds)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -142,8 +157,4 @@ class MetricsMiddleware:
             if label is None:
                 path = scope.get("path", "")
                 label = path if path in self.routes else "unmatched"
-            method = scope.get("method", "")
-            self.metrics.requests.labels(method=method, route=label, status=str(status)).inc()
-            self.metrics.latency.labels(method=method, route=label).observe(
-                time.perf_counter() - start
-            )
+            self._record(scope.get("method", ""), label, str(status), time.perf_counter() - start)

@@ -6,14 +6,15 @@ once with 429 (:class:`ServiceBusy`) instead of queueing without bound. ``/healt
 and ``/metrics`` never enter the pool, so they answer whatever it is doing.
 
 The hop is the standard library's: a :class:`~concurrent.futures.ThreadPoolExecutor` and an
-``asyncio.Semaphore`` of ``threads`` slots, a few µs of the loop's time per request
-(``anyio.to_thread``, used before, cost about 150 µs of CPU per request in its cancel scopes and
-limiter). Work is handed to a thread only when a slot is free, by the event loop: a thread that
-finishes does not take the next request's work itself, so busy threads never keep the loop from
-the GIL between two jobs (with the executor's own queue they did: ``/healthz`` under load went
-from ~15 to ~45 ms median). A request that is cancelled (its client hung up) stops waiting at
-once, but its work keeps its slot and its place in the bound until the thread has finished it,
-so hanging up cannot pile work up behind the bound.
+``asyncio.Semaphore`` of ``threads`` slots, with one hand-back to the loop per job (a
+``call_soon_threadsafe`` that resolves the request's future; ``asyncio.wrap_future`` made a
+second one). ``anyio.to_thread``, used before, cost about 150 µs of CPU per request in its
+cancel scopes and limiter. Work is handed to a thread only when a slot is free, by the event
+loop: a thread that finishes does not take the next request's work itself, so busy threads
+never keep the loop from the GIL between two jobs (with the executor's own queue they did:
+``/healthz`` under load went from ~15 to ~45 ms median). A request that is cancelled (its
+client hung up) stops waiting at once, but its work keeps its slot and its place in the bound
+until the thread has finished it, so hanging up cannot pile work up behind the bound.
 """
 
 from __future__ import annotations
@@ -94,15 +95,24 @@ class WorkPool:
             raise
         future = self.executor.submit(work)
         self.running += 1
+        waiter = loop.create_future()
 
-        def finished(_: Future) -> None:  # on the loop's thread, even if nobody waits any more
+        def finished(done: Future) -> None:  # on the loop's thread, even if nobody waits any more
             slots.release()
             self.running -= 1
             self.in_flight -= 1
             self.completed += 1
+            if not waiter.done():  # not cancelled: hand the result (or error) to the request
+                if done.cancelled():  # dropped by close()
+                    waiter.cancel()
+                elif (error := done.exception()) is not None:
+                    waiter.set_exception(error)
+                else:
+                    waiter.set_result(done.result())
 
+        # One hand-back to the loop per job (asyncio.wrap_future would add a second one).
         future.add_done_callback(lambda done: _call_soon(loop, finished, done))
-        return await asyncio.wrap_future(future)
+        return await waiter
 
     def close(self) -> None:
         """Stop the threads once their work is done (queued work is dropped)."""

@@ -251,6 +251,26 @@ def test_work_whose_request_was_cancelled_keeps_its_place_in_the_bound_until_don
 
 
 # -- executions: wall time, queue, cancellation --------------------------------------------------
+def test_work_hands_back_its_result_or_its_error_to_the_request():
+    from symbolink.service.work_pool import WorkPool
+
+    pool = WorkPool(threads=2, max_queued=4)
+
+    def failing() -> None:
+        raise ValueError("bad plan")
+
+    async def run() -> list[str]:
+        with pytest.raises(ValueError, match="bad plan"):
+            await pool.run(failing)
+        return await asyncio.gather(*(pool.run(lambda i=i: f"job {i}") for i in range(4)))
+
+    try:
+        assert asyncio.run(run()) == [f"job {i}" for i in range(4)]
+        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 5)
+    finally:
+        pool.close()
+
+
 def test_an_execution_over_its_wall_time_is_stopped_and_says_how_far_it_got(make_client):
     client = make_client(execution_wall_timeout=1.0)
     body = {"text": UNREACHABLE, "options": LONG}
