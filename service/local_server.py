@@ -34,12 +34,14 @@ def start_server(
     env: Mapping[str, str] | None = None,
     output: IO[bytes] | int = subprocess.DEVNULL,
     cwd: str | os.PathLike[str] | None = None,
+    python: str | os.PathLike[str] = sys.executable,
 ) -> subprocess.Popen:
     """Start ``symbolink serve --port PORT --log-level warning *args`` (not yet ready).
 
-    ``env`` is added to this process' environment; stdout and stderr go to ``output``.
+    ``env`` is added to this process' environment; stdout and stderr go to ``output``;
+    ``python`` is the interpreter (another checkout's venv serves that checkout's code).
     """
-    command = [sys.executable, "-m", "symbolink.cli.main", "serve", "--port", str(port)]
+    command = [os.fspath(python), "-m", "symbolink.cli.main", "serve", "--port", str(port)]
     return subprocess.Popen(
         [*command, "--log-level", "warning", *args],
         cwd=cwd,
