@@ -46,16 +46,9 @@ class TerminalLexer(Lexer):
 
     def lex(self, lexer_state: LexerState, parser_state: Any) -> Iterator[Token]:
         """The tokens of ``lexer_state``'s text, not counting ignored terminals."""
-        piece = lexer_state.text
-        return self.tokens(piece.text, piece.start, piece.end, parser_state)
-
-    def tokens(
-        self, text: str, pos: int = 0, end: int | None = None, parser_state: Any = None
-    ) -> Iterator[Token]:
-        """The tokens of ``text[pos:end]`` (``parser_state``: the LALR parser's, for the
-        terminals an error message lists; None when lexing on its own)."""
         self.texts += 1
-        end = len(text) if end is None else end
+        text = lexer_state.text.text
+        pos, end = lexer_state.text.start, lexer_state.text.end
         line, line_start = 1, 0
         match, ignore, multiline = self._pattern.match, self._ignore, self._multiline
         while pos < end:

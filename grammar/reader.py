@@ -1,9 +1,7 @@
 """Read designator or plan text: ``parse_text`` and ``parse_file``.
 
-Order of work: size limit, parenthesis-depth pre-scan, one pass that builds the nodes (the
-grammar's lexer, :mod:`.fast_lexer`, reads the text once; :mod:`.fast_parse` applies the rules,
-and text it cannot read is parsed again by Lark's LALR parser, whose errors are reported), then
-the plan reader. Every problem
+Order of work: size limit, parenthesis-depth pre-scan, one LALR pass that builds the nodes
+(its lexer, :mod:`.fast_lexer`, reads the text once), then the plan reader. Every problem
 leaves as a :class:`GrammarError` with the source, line, column, the line's text and what was
 expected; lark's exceptions are converted here only.
 """
@@ -20,7 +18,6 @@ from . import limits
 from ._lark_errors import END, problem_of
 from .designator import parser
 from .errors import GrammarError, Located
-from .fast_parse import read_items
 from .plan import SourceText, read_plan
 
 #: Default limits: the largest input [B] and the deepest list nesting accepted.
@@ -89,12 +86,10 @@ def parse_text(
         limits.check_size(text, max_bytes)
         limits.check_depth(text, max_depth)
         lark, _ = parser()
-        items = read_items(text, lark.parser.lexer, lark.options.transformer)
-        if items is None:  # not a clean parse: the LALR parser reads it and says why
-            try:
-                items = lark.parse(text)
-            except UnexpectedInput as error:
-                raise _syntax_error(error, text, source) from None
+        try:
+            items = lark.parse(text)
+        except UnexpectedInput as error:
+            raise _syntax_error(error, text, source) from None
         return read_plan(items, SourceText(text))
     except Located as problem:
         raise _error(

@@ -68,6 +68,4 @@ def test_a_character_no_terminal_takes_is_located_with_what_the_parser_wanted():
         parse_text("(perform\n  (an action # push))")
     assert (caught.value.line, caught.value.column) == (2, 14)
     assert "'('" in caught.value.expected and "SYMBOL" in caught.value.expected
-    # the fast reader's pass stops at the character; the LALR parser's pass says what it wanted
-    # there (text that does not parse is read twice, never more)
-    assert lexer.texts - before == 2
+    assert lexer.texts - before == 1  # the error is found in the one pass, not by a re-read

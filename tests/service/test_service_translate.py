@@ -245,6 +245,5 @@ def test_an_uncached_translation_lexes_its_text_once_and_hops_to_the_pool_once(m
     texts = lexer.texts
     bad = client.post("/v1/translate", json={"text": "(perform (an action (type push)"})
     assert bad.status_code == 422
-    # the fast reader gives up, the LALR parser's pass finds the error: two passes, no more
-    assert lexer.texts - texts == 2
+    assert lexer.texts - texts == 1  # the syntax error's position comes from the same pass
     assert pool.in_flight == 0
