@@ -72,6 +72,12 @@ def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
         "controller/posture.py; off by default: docs/evaluation.md says why)",
     )
     parser.add_argument(
+        "--lookahead",
+        action="store_true",
+        help="with the controller's reach look-ahead (every mode and the baseline alike; "
+        "controller/reach_lookahead.py, docs/controller.md)",
+    )
+    parser.add_argument(
         "--box",
         default="paper",
         help="where the oven is drawn: 'paper' (0.3,0.3,0.4), 'released' (0.4,0.4,0.3 shifted "
@@ -162,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
 def _config(args: argparse.Namespace, choice):
     """The evaluation's protocol settings from the command line (``--posture`` needs a named
     scene: the posture is the bundled arm's)."""
+    from symbolink.controller.reach_lookahead import Lookahead
     from symbolink.evaluation.protocol import EvaluationError, parse_box
     from symbolink.evaluation.runner import EvaluationConfig
     from symbolink.evaluation.scenes import SCENES
@@ -175,6 +182,7 @@ def _config(args: argparse.Namespace, choice):
         collisions=not args.no_collisions,
         box=parse_box(args.box),
         jobs=args.jobs or (os.cpu_count() or 1),  # 0 = all cores; negatives are refused
+        lookahead=Lookahead() if args.lookahead else None,
     )
     if not args.posture:
         return config

@@ -20,6 +20,7 @@ from .parameters import (
     DamperParameters,
 )
 from .posture import Posture
+from .reach_lookahead import Lookahead
 
 #: The controller modes: the paper's dead-zone DLS (default) and the lexicographic QP.
 MODES = ("dls", "qp")
@@ -49,6 +50,9 @@ class ExecutionOptions:
       velocity dampers of ``dampers`` (:class:`~.collision.DamperParameters`).
     * ``posture``: a :class:`~.posture.Posture` (soft rows pulling chosen joints towards a
       posture, below the lowest level's rows, both modes) or None (default: none).
+    * ``lookahead``: a :class:`~.reach_lookahead.Lookahead` (before each step, run the law ahead
+      on the model and, if it does not complete the step, lead the arm to a configuration that
+      does) or None (default: none).
     """
 
     dt: float = 0.005
@@ -74,8 +78,13 @@ class ExecutionOptions:
     collisions: bool = True
     dampers: DamperParameters = field(default_factory=DamperParameters)
     posture: Posture | None = None
+    lookahead: Lookahead | None = None
 
     def __post_init__(self) -> None:
+        if self.lookahead is not None and not isinstance(self.lookahead, Lookahead):
+            raise ControllerError(
+                f"option lookahead must be a Lookahead or None, got {type(self.lookahead).__name__}"
+            )
         if self.posture is not None and not isinstance(self.posture, Posture):
             raise ControllerError(
                 f"option posture must be a Posture or None, got {type(self.posture).__name__}"

@@ -23,6 +23,7 @@ from .errors import ControllerError
 from .linkage import linkage_values
 from .monitoring import ChainKey, MonitorEvent, StepMonitor
 from .options import ExecutionOptions
+from .reach_lookahead import JointLead, lead_goal
 from .report import (
     ExecutionReport,
     FailureReason,
@@ -87,6 +88,10 @@ def execute_step(
     distances = None if dampers is None else DistanceRecord(dampers.collisions)
     extra = _MonitorAdapter(controller, monitor, scene, robot, base=scene.base)
     recorder = _Recorder(controller, opts)
+    goal = None  # the reach look-ahead's goal, if the law alone would not complete the step
+    if opts.lookahead is not None:
+        goal = lead_goal(step, robot, scene, q_start, opts, index, _control_loop, StepController)
+    driver = controller if goal is None else JointLead(controller, goal, opts.lookahead.speed)
 
     def observe(time: float, q: np.ndarray, cycle: int) -> None:
         extra.observe(time, q)
@@ -94,7 +99,7 @@ def execute_step(
             distances.observe(time, controller.safety.distances)
         recorder.sample(cycle, time, q)
 
-    cycle, reached, q_end = _control_loop(controller, step.name, q_start, opts, observe)
+    cycle, reached, q_end = _control_loop(driver, step.name, q_start, opts, observe)
     records, events = monitor.finish()
     return StepReport(
         name=step.name,
@@ -120,7 +125,7 @@ def execute_step(
 
 
 def _control_loop(
-    controller: StepController,
+    controller: StepController | JointLead,
     name: str,
     q: np.ndarray,
     options: ExecutionOptions,

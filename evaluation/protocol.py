@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from symbolink.controller.posture import Posture
+from symbolink.controller.reach_lookahead import Lookahead
 from symbolink.core import SymbolinkError
 
 #: The four steps of SPEC §8, in order.
@@ -85,7 +86,9 @@ class EvaluationConfig:
     the robot's and the scene's shapes (both controllers and the baseline alike); a step fails
     when any shape is inside another by more than ``penetration_limit`` [m] at any cycle.
     ``posture``: the controller's posture task (:mod:`symbolink.controller.posture`), the same
-    for every constraint-based mode and the pose-based baseline; None = none.
+    for every constraint-based mode and the pose-based baseline; None = none. ``lookahead``: the
+    controller's reach look-ahead (:mod:`symbolink.controller.reach_lookahead`), likewise the
+    same for all; None = none.
     """
 
     trials: int = 30
@@ -102,6 +105,7 @@ class EvaluationConfig:
     collisions: bool = True
     penetration_limit: float = 0.001
     posture: Posture | None = None
+    lookahead: Lookahead | None = None
 
     def __post_init__(self) -> None:
         if self.trials < 1:

@@ -160,6 +160,9 @@ class Evaluation:
                 "collisions": config.collisions,
                 "penetration_limit_m": config.penetration_limit,
                 "posture": None if config.posture is None else dataclasses.asdict(config.posture),
+                "lookahead": (
+                    None if config.lookahead is None else dataclasses.asdict(config.lookahead)
+                ),
                 "tool": self.tool,
                 "linkage": self.linkage.value,
                 "pose_targets": targets[config.seed],

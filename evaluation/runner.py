@@ -82,7 +82,12 @@ def _moved(scene: Scene, reference: str, offset: np.ndarray) -> Scene:
 
 def _options(config: EvaluationConfig, mode: str, seed: int, **extra) -> ExecutionOptions:
     return ExecutionOptions(
-        mode=mode, collisions=config.collisions, seed=seed, posture=config.posture, **extra
+        mode=mode,
+        collisions=config.collisions,
+        seed=seed,
+        posture=config.posture,
+        lookahead=config.lookahead,
+        **extra,
     )
 
 
