@@ -14,7 +14,8 @@ on the other bend, stops at a joint limit with the task's error unchanged (docs/
    important axis' range widened by ``inside`` × the completion tolerance, and each checked
    collision pair at least its damper's safety distance (less 0.5 mm). Starts: ``q_start``, the
    look-ahead's end, then ``starts`` uniform random configurations seeded by the options' seed
-   and the step's index. The first start whose maximum residual is below 1e-3 gives the goal
+   and the step's index. The first start whose largest residual is below ``(1 − inside) / 2`` ×
+   the linear completion tolerance (so the goal is within 3/4 of the tolerance) gives the goal
    ``q_g``.
 3. **Lead**: a second look-ahead runs the :class:`JointLead` (a straight joint-space move from
    ``q_start`` to ``q_g``, each joint at most ``speed`` × its velocity limit, filtered by the
@@ -30,7 +31,7 @@ second look-ahead only on steps the first did not complete.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -45,7 +46,6 @@ from .scene import Scene
 #: the control loop of :mod:`.run`: ``(controller, name, q, options, observe) → (cycles,
 #: reached, q_end)``
 Loop = Callable[..., tuple[int, bool, np.ndarray]]
-_FOUND = 1e-3  # [m]/[rad]: a goal's largest residual (inside the completion tolerance)
 _ARRIVED = 1e-3  # [rad]: the lead's move has reached the goal
 _STALL = 20  # cycles without progress (a damper blocks the move): the law takes over
 
@@ -59,7 +59,8 @@ class Lookahead:
     * ``inside``: the goal's ranges are widened by this fraction (0–1) of the completion
       tolerance (smaller = further inside the ranges);
     * ``speed``: the lead's joint speeds as a fraction (0–1] of the velocity limits;
-    * ``evaluations``: at most this many residual evaluations per start.
+    * ``evaluations``: at most this many residual evaluations per start;
+    * ``leads``: at most this many goals are tried (each by a look-ahead of its lead).
     """
 
     horizon: float = 2.0
@@ -67,6 +68,7 @@ class Lookahead:
     inside: float = 0.5
     speed: float = 0.3
     evaluations: int = 300
+    leads: int = 3
 
     def __post_init__(self) -> None:
         checks = {
@@ -77,9 +79,9 @@ class Lookahead:
         for name, (value, lo, hi) in checks.items():
             if not (isinstance(value, int | float) and math.isfinite(value) and lo < value <= hi):
                 raise ControllerError(f"lookahead {name} must be in ({lo}, {hi}], got {value!r}")
-        for name in ("starts", "evaluations"):
+        for name in ("starts", "evaluations", "leads"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 0 or (name == "evaluations" and value == 0):
+            if not isinstance(value, int) or value < 0 or (name != "starts" and value == 0):
                 raise ControllerError(f"lookahead {name} must be a positive integer, got {value!r}")
 
 
@@ -118,16 +120,16 @@ def goal_residual(controller, robot: RobotModel, widen: tuple[float, float]):
     return residual
 
 
-def search_goal(
+def search_goals(
     residual: Callable[[np.ndarray], np.ndarray],
     robot: RobotModel,
     starts: list[np.ndarray],
     evaluations: int,
-) -> tuple[np.ndarray | None, float]:
-    """``(goal, residual)``: the first local minimum from ``starts`` whose largest residual is
-    below 1e-3 (None if none), and the best largest residual found."""
+    found: float = 1e-3,
+) -> Iterator[np.ndarray]:
+    """The local minima [rad] from ``starts``, in order, whose largest residual is below
+    ``found`` (bounded least squares within the joint limits, computed lazily)."""
     lower, upper = robot.q_lower, robot.q_upper
-    best = math.inf
     for q0 in starts:
         result = least_squares(
             residual,
@@ -136,11 +138,8 @@ def search_goal(
             max_nfev=evaluations,
             diff_step=1e-4,
         )
-        cost = float(np.abs(result.fun).max()) if result.fun.size else 0.0
-        best = min(best, cost)
-        if cost < _FOUND:
-            return np.clip(result.x, lower, upper), cost
-    return None, best
+        if not result.fun.size or float(np.abs(result.fun).max()) < found:
+            yield np.clip(result.x, lower, upper)
 
 
 class JointLead:
@@ -217,13 +216,16 @@ def lead_goal(
     starts = [q_start, q_end] + [
         rng.uniform(robot.q_lower, robot.q_upper) for _ in range(settings.starts)
     ]
-    goal, _ = search_goal(
-        goal_residual(searcher, robot, widen), robot, starts, settings.evaluations
-    )
-    if goal is None:
-        return None
-    move = float(np.max(np.abs(goal - q_start) / (settings.speed * robot.velocity_limit)))
-    led = replace(ahead, step_timeout=move + settings.horizon)
-    lead = JointLead(make(step, robot, scene, led), goal, settings.speed)
-    _, reached, _ = loop(lead, step.name, q_start, led, quiet)
-    return goal if reached else None
+    found = (1 - settings.inside) / 2 * options.completion_linear
+    residual = goal_residual(searcher, robot, widen)
+    for led_count, goal in enumerate(
+        search_goals(residual, robot, starts, settings.evaluations, found)
+    ):
+        if led_count == settings.leads:
+            break
+        move = float(np.max(np.abs(goal - q_start) / (settings.speed * robot.velocity_limit)))
+        led = replace(ahead, step_timeout=move + settings.horizon)
+        lead = JointLead(make(step, robot, scene, led), goal, settings.speed)
+        if loop(lead, step.name, q_start, led, quiet)[1]:
+            return goal
+    return None

@@ -15,6 +15,18 @@ uniform random ones (seeded).
 
 prints one line per trial: seed, index, step, the best residual [m or rad], FOUND or none, the
 best configuration [deg]. Minutes per trial on a loaded 2-core machine.
+
+``--bound`` (under step only) instead proves unreachability where it can, without a search: the
+shoulder (A2's origin, fixed by A1) and the wrist centre (A6's origin, on A7's axis, so fixed in
+the blade's frame at ``t``) are at most ``R`` = the sum of the joint offsets A2→A6 apart (0.79 m).
+The step accepts only blade positions within ``ρ`` = hypot(0.015, 0.018) m of the pancake's
+centre (distance 0 ± 0.015 m, height −0.003…0 ± 0.015 m) and orientations ``Rz(ψ) Ry(roll)
+Rx(yaw)`` in the world with |roll|, |yaw| ≤ 0.05 + 0.05 rad (any heading ψ), so the wrist centre
+lies within ``ρ`` of the set ``p_c + Rz(ψ) A t`` with A a rotation by at most 0.2 rad: its
+elevation angle within ±0.2 rad of ``t``'s, any heading. The smallest distance ``D`` from the
+shoulder to that set, minus ``ρ``, is a lower bound (the other rows and collisions only
+remove configurations): ``D − ρ > R`` means no configuration of the arm passes the step's
+completion test. Prints seed, index, the bound [m], R [m], UNREACHABLE or possible.
 """
 
 from __future__ import annotations
@@ -112,11 +124,37 @@ def search(seed: int, index: int, step: int, starts: int, tolerance: float):
     return best
 
 
+def reach_bound(seed: int, index: int) -> tuple[float, float]:
+    """(lower bound [m] on the shoulder–wrist distance the under step needs, the arm's R [m])."""
+    robot, scene = load_choice(choose_scene("paper"), load_robot(None))
+    scene = _moved(scene, "oven", PAPER_BOX.sample(10, seed)[index])
+    model, data = robot.model, robot.model.createData()
+    q = np.zeros(robot.nq)
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacements(model, data)
+    blade = data.oMf[robot.frame_id(scene.robot_frame("spatula"))]
+    wrist, shoulder = data.oMi[6].translation, data.oMi[2].translation  # A6's and A2's origins
+    t = blade.rotation.T @ (wrist - blade.translation)  # the wrist centre in the blade's frame
+    arm = sum(float(np.linalg.norm(model.jointPlacements[j].translation)) for j in (3, 4, 5, 6))
+    world = scene.object_pose("world")  # z vertical
+    base = world.inverse().compose(scene.base)
+    s = base.rotation @ shoulder + base.translation
+    centre = world.inverse().compose(scene.object_pose("pancake")).translation
+    d = centre - s
+    length = float(np.linalg.norm(t))
+    rho = float(np.hypot(0.015, 0.018))
+    elevation = float(np.arcsin(t[2] / length))
+    e = np.linspace(elevation - 0.2, elevation + 0.2, 4001)
+    squared = d @ d + length**2 + 2 * length * (d[2] * np.sin(e) - np.hypot(d[0], d[1]) * np.cos(e))
+    return float(np.sqrt(max(squared.min(), 0.0))) - rho, arm
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--step", choices=("approach", "under"), default="under")
     parser.add_argument("--trials", nargs="+", type=_trial, required=True, metavar="SEED,INDEX")
     parser.add_argument("--starts", type=int, default=24, help="random starts (default 24)")
+    parser.add_argument("--bound", action="store_true", help="under: the reach bound (docstring)")
     parser.add_argument(
         "--tolerance", type=float, default=1.0, help="x the completion tolerance (default 1)"
     )
@@ -125,6 +163,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--starts must be >= 0 and --tolerance in (0, 1]")
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     step = ("approach", "under").index(args.step)
+    if args.bound:
+        for seed, index in args.trials:
+            bound, arm = reach_bound(seed, index)
+            verdict = "UNREACHABLE" if bound > arm else "possible"
+            print(f"{seed} {index} under {bound:.4f} {arm:.4f} {verdict}", flush=True)
+        return 0
     for seed, index in args.trials:
         cost, q = search(seed, index, step, args.starts, args.tolerance)
         verdict = "FOUND" if cost < 1e-4 else "none"
