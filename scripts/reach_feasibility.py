@@ -40,6 +40,7 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 from symbolink.cli.common import bundled_plan, translate_file
 from symbolink.controller import ExecutionOptions, StepController, load_robot
+from symbolink.controller.reach_lookahead import goal_residual
 from symbolink.evaluation.protocol import PAPER_BOX
 from symbolink.evaluation.runner import _moved
 from symbolink.evaluation.scenes import choose_scene, load_choice
@@ -67,35 +68,9 @@ def _trial(text: str) -> tuple[int, int]:
 
 
 def _residual(controller: StepController, robot, tolerance: float):
-    dampers = controller.safety.dampers
-    data = robot.model.createData()
-
-    def residual(q: np.ndarray) -> np.ndarray:
-        parts = []
-        for chain, state in zip(controller.chains, controller.evaluate(q), strict=True):
-            spec = chain.task.spec
-            finite = np.isfinite(spec.lo) & np.isfinite(spec.hi)
-            middle = np.where(
-                finite, (spec.lo + spec.hi) / 2, np.where(np.isfinite(spec.lo), spec.lo, spec.hi)
-            )
-            middle = np.nan_to_num(middle)
-            values = np.where(
-                spec.angular,
-                middle + (state.values - middle + np.pi) % (2 * np.pi) - np.pi,
-                state.values,
-            )
-            slack = tolerance * np.where(spec.angular, COMPLETION[1], COMPLETION[0])
-            outside = np.maximum(spec.lo - slack - values, 0) + np.maximum(
-                values - spec.hi - slack, 0
-            )
-            parts.append(np.where(chain.task.importance > 0, outside, 0.0))
-        if dampers is not None:
-            pin.forwardKinematics(robot.model, data, q)
-            distances = dampers.measure(data)
-            parts.append(3 * np.maximum(dampers.collisions.safety - 0.0005 - distances, 0))
-        return np.concatenate(parts)
-
-    return residual
+    """The controller's own goal residual (:func:`~symbolink.controller.reach_lookahead.
+    goal_residual`), the ranges widened by ``tolerance`` × the completion tolerance."""
+    return goal_residual(controller, robot, (tolerance * COMPLETION[0], tolerance * COMPLETION[1]))
 
 
 def search(seed: int, index: int, step: int, starts: int, tolerance: float):
