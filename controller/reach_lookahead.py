@@ -14,18 +14,17 @@ on the other bend, stops at a joint limit with the task's error unchanged (docs/
    important axis' range widened by ``inside`` × the completion tolerance, and each checked
    collision pair at least its damper's safety distance (less 0.5 mm). Starts: ``q_start``, the
    look-ahead's end, then ``starts`` uniform random configurations seeded by the options' seed
-   and the step's index. The first start whose largest residual is below ``(1 − inside) / 2`` ×
-   the linear completion tolerance (so the goal is within 3/4 of the tolerance) gives the goal
-   ``q_g``.
-3. **Lead**: a second look-ahead runs the :class:`JointLead` (a straight joint-space move from
-   ``q_start`` to ``q_g``, each joint at most ``speed`` × its velocity limit, filtered by the
-   joint bounds and collision dampers like every command; then the law) for the move's duration
-   plus ``horizon``. If it completes the step, the step is run that way; else as without the
-   look-ahead.
+   and the step's index. A start whose largest residual ends below ``(1 − inside) / 2`` × the
+   linear completion tolerance (so the goal is within 3/4 of the tolerance) gives a goal ``q_g``.
+3. **Lead**: for each goal in turn (at most ``leads``), a look-ahead runs the :class:`JointLead`
+   (a straight joint-space move from ``q_start`` to ``q_g``, each joint at most ``speed`` × its
+   velocity limit, filtered by the joint bounds and collision dampers like every command; then
+   the law) for the move's duration plus ``horizon``. The first that completes the step is how
+   the step is run; if none does (or no goal is found), it runs as without the look-ahead.
 
 The step's completion test is checked at every cycle, so a lead that passes through the ranges
-completes the step there. Cost: one look-ahead of ``horizon`` per step, and the search and a
-second look-ahead only on steps the first did not complete.
+completes the step there. Cost: one look-ahead of up to ``horizon`` per step, and the search
+and the leads' look-aheads only on steps the first did not complete.
 """
 
 from __future__ import annotations
