@@ -60,9 +60,10 @@ bench: $(STAMP)
 	  { echo "make bench needs wrk (the HTTP load generator): apt-get install wrk"; exit 1; }
 	$(BIN)/python bench/collect.py
 
-## Table I on the paper's scene and box (10 seeds x 30 trials, both modes, beside the paper).
+## Table I on the paper's scene and box (10 seeds x 30 trials, both modes with the reach
+## look-ahead, beside the paper).
 evaluate: $(STAMP)
-	$(BIN)/symbolink evaluate --jobs 0 --scene paper --controller both --seeds 10
+	$(BIN)/symbolink evaluate --jobs 0 --scene paper --controller both --seeds 10 --lookahead
 
 ## Regenerate every figure in docs/figures/ and the evaluation results in docs/results/.
 PHYSICS_RUN = $(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper \
@@ -79,6 +80,13 @@ figures: $(STAMP)
 		--controller both --trials 8 --json docs/results/table1_cube.json
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --controller both --seeds 5 \
 		--trials 10 --posture --json docs/results/table1_posture.json
+	# the reach look-ahead (docs/controller.md §12): the main table, 30 trials at seed 0, the cube
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --controller both \
+		--seeds 10 --trials 10 --lookahead --json docs/results/table1_lookahead.json
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box paper --controller both \
+		--seed 0 --seeds 1 --trials 30 --lookahead --json docs/results/table1_lookahead_30.json
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
+		--controller both --trials 8 --lookahead --json docs/results/table1_cube_lookahead.json
 	# the physics comparison of the paper's plan and the one written for physics (seed 0, 8 trials)
 	$(PHYSICS_RUN) --json docs/results/physics_paper_plan_seed0.json
 	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --json docs/results/physics_physical_plan_seed0.json
@@ -86,6 +94,12 @@ figures: $(STAMP)
 	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --no-collisions \
 		--physics-plot docs/figures/physics_physical_plan_replay.png \
 		--json docs/results/physics_physical_plan_seed0_no_collisions.json
+	# seed 1 of the physical plan, and the scripted lever flip (docs/evaluation.md, "Physics")
+	$(PHYSICS_RUN) --seed 1 --plan examples/pancake_physical.plan \
+		--json docs/results/physics_physical_plan_seed1.json
+	$(PHYSICS_RUN) --seed 1 --plan examples/pancake_physical.plan --no-collisions \
+		--json docs/results/physics_physical_plan_seed1_no_collisions.json
+	$(BIN)/python scripts/physics_slow_flips.py --figure docs/figures/physics_lever_flip.png
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt
