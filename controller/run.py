@@ -14,28 +14,24 @@ import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
-import pinocchio as pin
 from symbolink.core import ConstraintSet, Translation
 
-from .collision import link_name
 from .dampers import DistanceRecord
 from .errors import ControllerError
-from .linkage import linkage_values
-from .monitoring import ChainKey, MonitorEvent, StepMonitor
+from .monitoring import StepMonitor
 from .options import ExecutionOptions
 from .reach_lookahead import JointLead, lead_goal
 from .realtime import without_cyclic_gc
 from .report import (
     ExecutionReport,
     FailureReason,
-    PairDistance,
     PenetrationReport,
     StepReport,
-    Trajectory,
 )
 from .robot_model import RobotModel
-from .scene import Pose, Scene
+from .scene import Scene
 from .step_controller import StepController
+from .step_observers import MonitorAdapter, Recorder, fallback_events, min_distances
 
 
 def start_configuration(
@@ -87,8 +83,8 @@ def execute_step(
     findings = controller.rank_test(np.random.default_rng((opts.seed, index)))
     dampers = controller.safety.dampers
     distances = None if dampers is None else DistanceRecord(dampers.collisions)
-    extra = _MonitorAdapter(controller, monitor, scene, robot, base=scene.base)
-    recorder = _Recorder(controller, opts)
+    extra = MonitorAdapter(controller, monitor, scene, robot, base=scene.base)
+    recorder = Recorder(controller, opts)
     goal = None  # the reach look-ahead's goal, if the law alone would not complete the step
     if opts.lookahead is not None:
         goal = lead_goal(step, robot, scene, q_start, opts, index, _control_loop, StepController)
@@ -110,14 +106,14 @@ def execute_step(
         cycles=cycle,
         chains=controller.chain_reports(),
         monitors=records,
-        events=events + _fallback_events(controller, opts.dt),
+        events=events + fallback_events(controller, opts.dt),
         rank_findings=findings,
         conflicts=(),
         q_start=q_start,
         q_end=q_end,
         trajectory=recorder.trajectory(cycle, q_end),
         mode=opts.mode,
-        min_distances=_min_distances(controller, distances),
+        min_distances=min_distances(controller, distances),
         penetrations=tuple(
             PenetrationReport(p.pair[0], p.pair[1], p.depth, p.time)
             for p in (distances.penetrations if distances is not None else ())
@@ -177,39 +173,6 @@ def _incompatible(step: ConstraintSet, q_start: np.ndarray) -> StepReport:
     )
 
 
-class _Recorder:
-    """The trajectory of a step, sampled every ``record_every`` [s] (None: not recorded)."""
-
-    def __init__(self, controller: StepController, options: ExecutionOptions) -> None:
-        self.controller = controller
-        self.dt = options.dt
-        self.enabled = options.record_every is not None
-        self.period = max(1, round((options.record_every or 0.0) / options.dt))
-        self.times: list[float] = []
-        self.joints: list[np.ndarray] = []
-        self.values: list[list[np.ndarray]] = [[] for _ in controller.chains]
-
-    def sample(self, cycle: int, time: float, q: np.ndarray, force: bool = False) -> None:
-        if not self.enabled or (cycle % self.period and not force):
-            return
-        self.times.append(time)
-        self.joints.append(q.copy())
-        for index, store in enumerate(self.values):
-            store.append(self.controller.chain_values(index).copy())
-
-    def trajectory(self, cycle: int, q_end: np.ndarray) -> Trajectory | None:
-        if not self.enabled:
-            return None
-        if not self.times or self.times[-1] != cycle * self.dt:
-            self.sample(cycle, cycle * self.dt, q_end, force=True)
-        return Trajectory(
-            times=np.array(self.times),
-            q=np.array(self.joints),
-            values=tuple(np.array(v).reshape(-1, 6) for v in self.values),
-            chains=tuple(c.label for c in self.controller.chains),
-        )
-
-
 def execute(
     steps: Sequence[ConstraintSet] | Translation,
     robot: RobotModel,
@@ -248,90 +211,3 @@ def execute(
         q_final=q.copy(),
         mode=opts.mode,
     )
-
-
-# -- helpers --------------------------------------------------------------------------------------
-def _min_distances(
-    controller: StepController, record: DistanceRecord | None
-) -> tuple[PairDistance, ...]:
-    """Per checked pair its smallest distance [m] over the step, closest first."""
-    if record is None or controller.safety.dampers is None:
-        return ()
-    pairs = controller.safety.dampers.collisions.pairs
-    found = [
-        PairDistance(link_name(p.first), link_name(p.second), p.kind, float(d), p.safety_distance)
-        for p, d in zip(pairs, record.minimum.tolist(), strict=True)
-    ]
-    return tuple(sorted(found, key=lambda d: d.distance))
-
-
-def _fallback_events(controller: StepController, dt: float) -> tuple[MonitorEvent, ...]:
-    """One event per run of consecutive cycles whose QP had no solution."""
-    events = []
-    last = None
-    for cycle, level in controller.safety.fallbacks:
-        if last is not None and cycle == last + 1:
-            last = cycle
-            continue
-        last = cycle
-        what = (
-            "no joint velocity satisfies the hard constraints: zero velocity"
-            if level == 0
-            else (
-                f"priority level {level} is infeasible under the hard constraints: the levels "
-                "above it are kept"
-            )
-        )
-        events.append(
-            MonitorEvent(
-                kind="fallback", constraint="controller", mode=None, time=cycle * dt, message=what
-            )
-        )
-    return tuple(events)
-
-
-class _MonitorAdapter:
-    """Feeds a :class:`StepMonitor` from the controller's states, computing any values the
-    monitored constraints need that no chain provides (e.g. a constraint whose chain key
-    differs from every merged chain's)."""
-
-    def __init__(
-        self,
-        controller: StepController,
-        monitor: StepMonitor,
-        scene: Scene,
-        robot: RobotModel,
-        base: Pose,
-    ) -> None:
-        self.controller = controller
-        self.monitor = monitor
-        have = {chain.key for chain in controller.chains}
-        self.missing = [key for key in monitor.keys if key not in have]
-        self._extra: dict[ChainKey, tuple[int, Pose]] = {}
-        base_inverse = base.inverse()
-        for tool, obj, linkage in self.missing:
-            fid = robot.frame_id(scene.robot_frame(tool))
-            self._extra[(tool, obj, linkage)] = (
-                fid,
-                base_inverse.compose(scene.object_pose(obj)),
-            )
-
-    def observe(self, time: float, q: np.ndarray) -> None:
-        controller = self.controller
-        values = controller.values_by_key()
-        forces = {
-            chain.key: force
-            for chain, force in zip(controller.chains, controller.forces, strict=True)
-            if force is not None
-        }
-        if self._extra:
-            model, data = controller.model, controller.data
-            for key, (fid, (rotation, position)) in self._extra.items():
-                pin.updateFramePlacement(model, data, fid)  # joints are placed by the cycle
-                placement = data.oMf[fid]
-                values[key] = linkage_values(
-                    key[2],
-                    rotation.T @ placement.rotation,
-                    rotation.T @ (placement.translation - position),
-                )
-        self.monitor.observe(time, values, forces)
