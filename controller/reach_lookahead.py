@@ -80,8 +80,11 @@ class Lookahead:
                 raise ControllerError(f"lookahead {name} must be in ({lo}, {hi}], got {value!r}")
         for name in ("starts", "evaluations", "leads"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 0 or (name != "starts" and value == 0):
-                raise ControllerError(f"lookahead {name} must be a positive integer, got {value!r}")
+            least = 0 if name == "starts" else 1
+            if not isinstance(value, int) or value < least:
+                raise ControllerError(
+                    f"lookahead {name} must be an integer >= {least}, got {value!r}"
+                )
 
 
 def goal_residual(controller, robot: RobotModel, widen: tuple[float, float]):

@@ -15,9 +15,9 @@ from symbolink.controller.reach_lookahead import Lookahead, search_goals
         ({"horizon": 0.0}, "lookahead horizon must be in (0, inf]"),
         ({"inside": 1.5}, "lookahead inside must be in (0, 1]"),
         ({"speed": float("nan")}, "lookahead speed must be in (0, 1]"),
-        ({"starts": -1}, "lookahead starts must be a positive integer"),
-        ({"evaluations": 0}, "lookahead evaluations must be a positive integer"),
-        ({"leads": 0}, "lookahead leads must be a positive integer"),
+        ({"starts": -1}, "lookahead starts must be an integer >= 0"),
+        ({"evaluations": 0}, "lookahead evaluations must be an integer >= 1"),
+        ({"leads": 0}, "lookahead leads must be an integer >= 1"),
     ],
 )
 def test_bad_parameters_are_clear_errors(fields, message):

@@ -3,7 +3,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from symbolink.controller import load_robot, load_scene
+from symbolink.controller import load_robot, load_scene, start_configuration
 from symbolink.grammar import parse_file
 from symbolink.kb import load_knowledge, translate_plan
 
@@ -24,3 +24,24 @@ def robot():
 @pytest.fixture(scope="session")
 def scene():
     return load_scene()
+
+
+@pytest.fixture(scope="session")
+def low_oven_approach(pancake_translation, robot):
+    """``(mounted robot, scene, approach step, start q)`` for trial ``index`` of seed 0 on the
+    paper's scene, checked to be one with the oven more than 0.15 m below nominal and a
+    singular start (A6 = 0): the failed approaches of docs/evaluation.md."""
+    from symbolink.evaluation.protocol import PAPER_BOX
+    from symbolink.evaluation.runner import _moved
+    from symbolink.evaluation.scenes import choose_scene, load_choice
+
+    def make(index: int):
+        mounted, scene = load_choice(choose_scene("paper"), robot)
+        offset = PAPER_BOX.sample(10, 0)[index]
+        assert offset[2] < -0.15
+        scene = _moved(scene, "oven", offset)
+        q0 = start_configuration(mounted, scene)
+        assert q0[5] == 0.0  # the start's wrist is singular
+        return mounted, scene, pancake_translation.steps[0], q0
+
+    return make

@@ -6,23 +6,14 @@ way, where the same step is reached."""
 from __future__ import annotations
 
 import numpy as np
-from symbolink.controller import ExecutionOptions, start_configuration
+from symbolink.controller import ExecutionOptions
 from symbolink.controller.executor import execute_step
-from symbolink.evaluation.protocol import PAPER_BOX
-from symbolink.evaluation.runner import _moved
-from symbolink.evaluation.scenes import ARM_POSTURE, choose_scene, load_choice
+from symbolink.evaluation.scenes import ARM_POSTURE
 
 
-def test_the_posture_reaches_an_approach_that_ends_at_a_wrist_limit_without_it(
-    pancake_translation, robot
-):
-    mounted, scene = load_choice(choose_scene("paper"), robot)
-    offset = PAPER_BOX.sample(10, 0)[0]  # seed 0, trial 0: the oven 0.18 m below nominal
-    assert offset[2] < -0.15
-    scene = _moved(scene, "oven", offset)
-    approach = pancake_translation.steps[0]
-    q0 = start_configuration(mounted, scene)
-    assert q0[5] == 0.0  # the start's wrist is singular
+def test_the_posture_reaches_an_approach_that_ends_at_a_wrist_limit_without_it(low_oven_approach):
+    # seed 0, trial 0: the oven 0.18 m below nominal
+    mounted, scene, approach, q0 = low_oven_approach(0)
     ends = {}
     for posture in (None, ARM_POSTURE):
         options = ExecutionOptions(step_timeout=10.0, rank_samples=0, posture=posture)
