@@ -20,11 +20,18 @@ SYMBOLINK = Path(sys.executable).with_name("symbolink")
 
 
 def _load(relative: str, name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(name, ROOT / relative)
+    """The script ``relative`` as module ``name``, importing its sibling modules as it does
+    when run (a script's folder is first on ``sys.path``)."""
+    path = ROOT / relative
+    spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # dataclasses look their module up while they are built
-    spec.loader.exec_module(module)
+    sys.path.insert(0, str(path.parent))
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(path.parent))
     return module
 
 
