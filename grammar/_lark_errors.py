@@ -2,6 +2,12 @@
 
 Lark names anonymous terminals ``LPAR`` or ``__ANON_3``; messages use human names instead:
 the literal itself for punctuation and keywords (``'('``), a table per grammar for patterns.
+
+What was expected is worked out from the parser's state where the error happened, by Lark's own
+code (its interactive parser on that state stack), whichever LALR runtime raised it: the
+designator parser runs on lark-cython, whose errors carry its state but whose interactive parser
+cannot be stepped, and its basic lexer reports every terminal as allowed where Lark's contextual
+lexer names only those the parser's state takes.
 """
 
 from __future__ import annotations
@@ -11,7 +17,9 @@ from dataclasses import dataclass
 
 from lark import Lark
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
-from lark.lexer import PatternStr
+from lark.lexer import LexerThread, PatternStr
+from lark.parsers.lalr_interactive_parser import InteractiveParser
+from lark.parsers.lalr_parser_state import ParseConf, ParserState
 
 END = "end of input"
 
@@ -56,6 +64,30 @@ class TerminalNames:
             elif not terminal.name.startswith("__"):
                 self._names[terminal.name] = (terminal.name,)
         self._rank = {name: i for i, name in enumerate(order)}
+        self._terminals = frozenset(t.name for t in parser.terminals) - set(parser.ignore_tokens)
+        (self._start,) = parser.options.start
+
+    def allowed(self, error: UnexpectedCharacters) -> set[str]:
+        """The terminals the parser's state takes where no terminal matched (what Lark's
+        contextual lexer reports)."""
+        state = error.state
+        if state is None:  # lexing on its own
+            return set(error.allowed or ())
+        takes = state.parse_conf.parse_table.states[state.position]
+        return (set(takes) & self._terminals) or {"<END-OF-FILE>"}
+
+    def accepted(self, error: UnexpectedToken) -> set[str]:
+        """The terminals the parser would really accept where ``error`` happened (LALR's
+        ``expected`` over-approximates), by Lark's interactive parser on a copy of the state
+        stack; ``expected`` where that fails (as Lark's does when the end is among them)."""
+        state = error.state
+        try:
+            conf = ParseConf(state.parse_conf.parse_table, {}, self._start)
+            thread = LexerThread(None, None)
+            copy = ParserState(conf, thread, list(state.state_stack))
+            return set(InteractiveParser(None, copy, thread).accepts() or error.expected or ())
+        except Exception:  # the exact set is a nicety; fall back to the table's
+            return set(error.expected or ())
 
     def expected(self, terminals: Iterable[str]) -> tuple[str, ...]:
         """Display names for a set of lark terminal names, ignored/internal ones dropped."""
@@ -93,21 +125,13 @@ def line_column(text: str, offset: int) -> tuple[int, int]:
     return line, column
 
 
-def _accepted(error: UnexpectedToken) -> set[str]:
-    """The terminals the parser would really accept (``expected`` over-approximates in LALR)."""
-    try:
-        return set(error.accepts or error.expected or ())
-    except Exception:  # the exact set is a nicety; fall back to the table's
-        return set(error.expected or ())
-
-
 def problem_of(error: UnexpectedInput, text: str, names: TerminalNames) -> Problem:
     """Where ``error`` happened in ``text`` and what was expected there."""
     if isinstance(error, UnexpectedCharacters):
         offset = error.pos_in_stream
         line, column = line_column(text, offset)
         return Problem(
-            line, column, offset, _describe_char(text, offset), names.expected(error.allowed or ())
+            line, column, offset, _describe_char(text, offset), names.expected(names.allowed(error))
         )
     if isinstance(error, UnexpectedToken):
         token = error.token
@@ -119,7 +143,7 @@ def problem_of(error: UnexpectedInput, text: str, names: TerminalNames) -> Probl
             column,
             offset,
             _describe_token(str(token), token.type),
-            names.expected(_accepted(error)),
+            names.expected(names.accepted(error)),
         )
     if isinstance(error, UnexpectedEOF):
         line, column = line_column(text, len(text))

@@ -25,7 +25,7 @@ import re
 import sys
 from importlib import resources
 
-from lark import Lark, Token, Transformer
+from lark import Lark, Transformer
 from symbolink.core.designator import (
     Binding,
     DataList,
@@ -44,7 +44,7 @@ from symbolink.core.designator import (
 
 from ._lark_errors import TerminalNames
 from .errors import Located
-from .fast_lexer import TerminalLexer
+from .lalr_runtime import PLUGINS, Token
 
 #: Words that open a designator: ``(an action ...)``, ``(the object ...)``.
 QUANTIFIERS = frozenset({"a", "an", "the"})
@@ -112,7 +112,7 @@ def describe(node: object) -> str:
 
 
 def _unescape(token: Token) -> str:
-    body = token[1:-1]
+    body = token.value[1:-1]
     if "\\" not in body:
         return body
 
@@ -140,7 +140,7 @@ def _number(token: Token) -> Number:
     An integer literal is checked by its digit count before ``int()`` runs, so a
     100,000-digit literal neither hits Python's int-string limit nor converts slowly.
     """
-    text = str(token).translate(_LISP_EXPONENTS)
+    text = token.value.translate(_LISP_EXPONENTS)
     if any(c in text for c in ".e"):
         value: float = float(text)  # no length limit; overflows to inf instead of raising
         too_large = not math.isfinite(value)
@@ -162,12 +162,12 @@ def atom(item: Token | Node) -> Node:
         return item
     kind = item.type
     if kind == "SYMBOL":
-        return Symbol(str(item), Span(item.line, item.column, item.end_line, item.end_column - 1))
+        return Symbol(item.value, Span(item.line, item.column, item.end_line, item.end_column - 1))
     if kind == "STRING":
         return String(_unescape(item), _token_span(item))
     if kind == "NUMBER":
         return _number(item)
-    return Variable(item[1:], _token_span(item))
+    return Variable(item.value[1:], _token_span(item))
 
 
 class _Build(Transformer):
@@ -180,7 +180,7 @@ class _Build(Transformer):
         head: Token = children[1]
         first, last = children[0], children[-1]
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
-        name = str(head)
+        name = head.value
         word = bare_name(name)
         if word in QUANTIFIERS:
             return _designator(word, head, children[2:-1], span)
@@ -198,7 +198,7 @@ class _Build(Transformer):
         value = atom(children[1])
         end = value.span
         span = Span(token.line, token.column, end.end_line, end.end_column)
-        return Binding(Variable(token[1:], _token_span(token)), value, span)
+        return Binding(Variable(token.value[1:], _token_span(token)), value, span)
 
     def triple(self, children: list[Token]) -> Triple:
         strings = children[1:-1]
@@ -276,7 +276,8 @@ def parser() -> tuple[Lark, TerminalNames]:
     lark = Lark(
         grammar,
         parser="lalr",
-        lexer=TerminalLexer,  # the grammar's terminals in one pass (fast_lexer.py)
+        lexer="basic",  # the grammar's terminals, one alternation (lalr_runtime.py)
+        _plugins=PLUGINS,  # lark-cython: the LALR loop and the lexer compiled
         propagate_positions=False,
         transformer=_Build(),
         maybe_placeholders=False,

@@ -1,4 +1,4 @@
-"""The one-pass terminal lexer: Lark's tokens and positions, each text read once."""
+"""The compiled lexer (lark-cython): pure-Python Lark's tokens, positions and errors."""
 
 from __future__ import annotations
 
@@ -7,10 +7,9 @@ from pathlib import Path
 
 import pytest
 from lark import Lark
-from lark.lexer import LexerState, TextSlice
 from symbolink.grammar import GrammarError, parse_text
 from symbolink.grammar.designator import parser
-from symbolink.grammar.fast_lexer import TerminalLexer
+from symbolink.grammar.lalr_runtime import CountingLexer
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GRAMMAR = resources.files("symbolink.grammar").joinpath("designator.lark").read_text("utf-8")
@@ -39,16 +38,24 @@ def _fields(token) -> tuple:
     )
 
 
-def _lexer() -> TerminalLexer:
+def _lexer() -> CountingLexer:
     lexer = parser()[0].parser.lexer
-    assert isinstance(lexer, TerminalLexer)
+    assert isinstance(lexer, CountingLexer)
     return lexer
+
+
+def _tokens(lexer: CountingLexer, text: str) -> list:
+    state, tokens = lexer.make_lexer_state(text), []
+    with pytest.raises(EOFError):  # how lark-cython's lexer says the text is over
+        while True:
+            tokens.append(lexer.next_token(state, None))
+    return tokens
 
 
 @pytest.mark.parametrize("text", TEXTS)
 def test_the_tokens_and_their_positions_are_larks_own(text):
     larks = [_fields(t) for t in Lark(GRAMMAR, parser="lalr", lexer="basic").lex(text)]
-    ours = [_fields(t) for t in _lexer().lex(LexerState(TextSlice.cast_from(text)), None)]
+    ours = [_fields(t) for t in _tokens(_lexer(), text)]
     assert ours == larks
     assert len(ours) > 3
 
@@ -69,3 +76,32 @@ def test_a_character_no_terminal_takes_is_located_with_what_the_parser_wanted():
     assert (caught.value.line, caught.value.column) == (2, 14)
     assert "'('" in caught.value.expected and "SYMBOL" in caught.value.expected
     assert lexer.texts - before == 1  # the error is found in the one pass, not by a re-read
+
+
+BAD_TEXTS = [
+    "(a (b c) ,)",  # LALR reduces before it sees the comma: expected is wider than accepted
+    "(perform\n  (an action # push))",  # a character no terminal takes
+    "('a' 'b',)",
+    "(?x = )",
+    "(a ?b = ?c = d)",
+    "(a 1abc)",
+    "('a',,)",
+    "())",
+    "(perform (an action (type push)",
+]
+
+
+@pytest.mark.parametrize("text", BAD_TEXTS)
+def test_syntax_errors_expect_what_pure_python_lark_expects(text):
+    from lark.exceptions import UnexpectedInput
+    from symbolink.grammar._lark_errors import problem_of
+
+    compiled, names = parser()
+    python = Lark(GRAMMAR, parser="lalr", lexer="contextual", maybe_placeholders=False)
+    problems = []
+    for lark in (compiled, python):
+        with pytest.raises(UnexpectedInput) as caught:
+            lark.parse(text)
+        problems.append(problem_of(caught.value, text, names))
+    assert problems[0] == problems[1]
+    assert problems[0].expected
