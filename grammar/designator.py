@@ -176,22 +176,34 @@ class _Build(Transformer):
     def start(self, items: list[Node]) -> list[Node]:
         return items
 
+    def items(self, children: list) -> list:
+        """The values of one list so far: ``[value]``, then ``[values, value]`` per value."""
+        if len(children) == 1:
+            return children  # a new list of the parser's, this callback's to keep
+        values = children[0]
+        values.append(children[1])
+        return values
+
     def sexp(self, children: list) -> Node:
         head: Token = children[1]
         first, last = children[0], children[-1]
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
+        items = children[2] if len(children) == 4 else []
         name = head.value
         word = bare_name(name)
         if word in QUANTIFIERS:
-            return _designator(word, head, children[2:-1], span)
+            return _designator(word, head, items, span)
         if word == "perform":
-            return _perform(head, children[2:-1], span)
-        return Form(name, tuple([atom(item) for item in children[2:-1]]), span)
+            return _perform(head, items, span)
+        return Form(name, tuple([atom(item) for item in items]), span)
 
     def data_list(self, children: list) -> DataList:
         first, last = children[0], children[-1]
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
-        return DataList(tuple([atom(item) for item in children[1:-1]]), span)
+        values = children[1:-1]  # [], [head] or [head, items]
+        if len(values) == 2:
+            values = [values[0], *values[1]]
+        return DataList(tuple([atom(item) for item in values]), span)
 
     def binding(self, children: list) -> Binding:
         token: Token = children[0]
