@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -98,6 +99,9 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 #: Six unstated per-axis options (read-only, shared): the controller's defaults everywhere.
 _UNSTATED = _frozen(np.full(6, np.nan))
+#: No hard axis (read-only, shared).
+_ZEROS = _frozen(np.zeros(6))
+_ZERO_ONE = frozenset({0.0, 1.0})
 
 
 def _per_axis(name: str, values: object, *, positive: bool) -> np.ndarray:
@@ -160,10 +164,11 @@ class LinkageConstraint:
         positions = _frozen(self.positions)
         forces = _frozen(self.forces)
         weights = _frozen(self.weights)
-        hard = _frozen(np.zeros(6) if self.hard is None else self.hard)
-        if hard.shape != (6,) or not ((hard == 0.0) | (hard == 1.0)).all():
+        hard = _ZEROS if self.hard is None else _frozen(self.hard)
+        # six values each: Python sets and comparisons cost less than numpy's per-call overhead
+        if hard.shape != (6,) or not _ZERO_ONE.issuperset(hard.tolist()):
             raise ConstraintError(f"hard must be six 0/1 values, got {hard.tolist()}")
-        if (hard > weights).any():
+        if weights.shape == (6,) and any(map(operator.gt, hard.tolist(), weights.tolist())):
             raise ConstraintError("hard axes must be weighted (weight 1)")
         object.__setattr__(self, "hard", hard)
         if positions.shape != (6, 2) or forces.shape != (6, 2):
@@ -171,7 +176,7 @@ class LinkageConstraint:
                 f"positions and forces must have shape (6, 2), got {positions.shape} and "
                 f"{forces.shape}"
             )
-        if weights.shape != (6,) or not ((weights == 0.0) | (weights == 1.0)).all():
+        if weights.shape != (6,) or not _ZERO_ONE.issuperset(weights.tolist()):
             raise ConstraintError(f"weights must be six 0/1 values, got {weights.tolist()}")
         if np.isnan(positions).any() or np.isnan(forces).any():
             raise ConstraintError("positions and forces must not contain NaN")

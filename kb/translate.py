@@ -25,7 +25,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
 from symbolink.core import (
     INF,
     AxisRule,
@@ -74,28 +73,34 @@ class _AxisRanges:
         if rule.kind is not RuleKind.FORCE:
             self.hard[i] = float(hard)
         if rule.completion_precision is not None:  # the strictest stated precision
-            self.precisions[i] = float(np.fmin(self.precisions[i], rule.completion_precision))
+            self.precisions[i] = _stated(min, self.precisions[i], rule.completion_precision)
         if rule.control_gain is not None:  # the fastest stated gain
-            self.gains[i] = float(np.fmax(self.gains[i], rule.control_gain))
+            self.gains[i] = _stated(max, self.gains[i], rule.control_gain)
         return None
 
     def constraint(
         self, linkage: Linkage, tool: str, reference: str, source: ConstraintSource, priority: int
     ) -> LinkageConstraint:
         # None where nothing is stated: the defaults, without the arrays' work
-        return LinkageConstraint(
+        return LinkageConstraint(  # lists: LinkageConstraint makes its read-only arrays once
             linkage,
             tool,
             reference,
-            np.array(self.positions),
-            np.array(self.forces),
-            np.array(self.weights),
+            self.positions,
+            self.forces,
+            self.weights,
             (source,),
             priority,
-            np.array(self.hard) if any(self.hard) else None,
+            self.hard if any(self.hard) else None,
             completion_precisions=None if _unstated(self.precisions) else self.precisions,
             control_gains=None if _unstated(self.gains) else self.gains,
         )
+
+
+def _stated(pick, current: float, value: float) -> float:
+    """``pick(current, value)`` where an option is already stated, else ``value`` (NaN =
+    unstated; as numpy's ``fmin``/``fmax``)."""
+    return float(value) if math.isnan(current) else float(pick(current, value))
 
 
 def _unstated(values: list[float]) -> bool:
