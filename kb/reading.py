@@ -9,7 +9,7 @@ starts with, an unbound variable and the like raise :class:`Skip` with the reaso
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from symbolink.core import UnknownNameError
@@ -94,7 +94,7 @@ def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> Re
         )
     type_words = _type_words(designator)
     _check_verb(kb, type_words, designator.kind)
-    bindings = dict(_bindings(designator))
+    bindings = _bindings(designator)
     tool_property = _get(designator, "tool")
     object_property = _get(designator, "object")
     acted_on = None
@@ -280,18 +280,24 @@ def _resolve(node: Node, bindings: dict[str, Node]) -> Node:
             return node
 
 
-def _bindings(node: Node) -> Iterator[tuple[str, Node]]:
-    if isinstance(node, Binding):
-        yield node.variable.name, node.value
-        yield from _bindings(node.value)
-    elif isinstance(node, Designator):
-        for prop in node.properties:
-            yield from _bindings(prop)
-    elif isinstance(node, Property):
-        for value in node.values:
-            yield from _bindings(value)
-    elif isinstance(node, Form | DataList):
-        for value in node.args if isinstance(node, Form) else node.items:
-            yield from _bindings(value)
-    elif isinstance(node, Perform):
-        yield from _bindings(node.action)
+def _bindings(node: Node) -> dict[str, Node]:
+    """Every ``?name = value`` inside ``node``, in text order (a later one of a name wins);
+    walked with a stack of the nodes still to visit (no generator per node)."""
+    found: dict[str, Node] = {}
+    pending = [node]
+    while pending:
+        node = pending.pop()
+        if isinstance(node, Binding):
+            found[node.variable.name] = node.value
+            pending.append(node.value)
+        elif isinstance(node, Designator):
+            pending.extend(reversed(node.properties))
+        elif isinstance(node, Property):
+            pending.extend(reversed(node.values))
+        elif isinstance(node, Form):
+            pending.extend(reversed(node.args))
+        elif isinstance(node, DataList):
+            pending.extend(reversed(node.items))
+        elif isinstance(node, Perform):
+            pending.append(node.action)
+    return found
