@@ -22,6 +22,7 @@ import operator
 import numpy as np
 
 from .chain_rows import ChainRows
+from .dls_kernel import dls_command
 from .joint_limits import (
     clamp_to_position_limits,
     joint_limit_term,
@@ -31,11 +32,7 @@ from .joint_limits import (
 from .options import ExecutionOptions
 from .posture import posture_rows
 from .robot_model import RobotModel
-from .solver import (
-    TaskLevel,
-    solve,
-    solve_rows,
-)
+from .solver import TaskLevel, solve
 from .step_setup import LimitTerms
 
 
@@ -63,6 +60,16 @@ class DlsCycle:
         limits = LimitTerms(robot, options)
         self._bands = limits.bands
         self._limit_terms = limits.terms
+        avoidance = limits.avoidance
+        #: dls_command's per-joint arrays (limits, Eq. 4's d and h/d², 1/v_max) and 1/dt
+        self._kernel_terms = (
+            self._q_lower,
+            self._q_upper,
+            avoidance.activation_distance,
+            avoidance.scale,
+            1.0 / self._v_max,
+            self._inverse_dt,
+        )
         #: one full-speed cycle is longer than the Eq. 4 band: the clamp may act anywhere
         self.clamp_always = limits.clamp_always
 
@@ -77,27 +84,26 @@ class DlsCycle:
 
     def fast(self, q: np.ndarray, rows: ChainRows) -> np.ndarray:
         """q̇ [rad/s] at ``q`` [rad] from the rows of a fast evaluation (fused arithmetic)."""
-        values = q.tolist()
-        secondary, clamp = None, ()
-        if self._in_band(values):
-            secondary, clamp = self._limit_velocity(values)
         if self.general:
+            values = q.tolist()
+            secondary, clamp = None, ()
+            if self._in_band(values):
+                secondary, clamp = self._limit_velocity(values)
             rows.fill_arrays()
             qdot = solve(self._task_levels(rows, q), self.nq, secondary, self._damping)
+            return self._limited(q, qdot, clamp)
+        # the one level's rows of weight > 0, A = W J and b = W ẏ, solved through the smaller
+        # Gram matrix (solver.solve_rows equals solver.solve here), in one compiled kernel
+        if rows.force_chains:
+            weights = rows.weights
+            active = np.flatnonzero(weights)
+            matrix = rows.jacobian[active] * weights[active, None]
+            target = weights[active] * rows.velocity[active]
         else:
-            # the one level's rows of weight > 0, A = W J and b = W ẏ, solved through the
-            # smaller Gram matrix (solver.solve_rows equals solver.solve here)
-            if rows.force_chains:
-                weights = rows.weights
-                active = np.flatnonzero(weights)
-                matrix = rows.jacobian[active] * weights[active, None]
-                target = weights[active] * rows.velocity[active]
-            else:
-                matrix, target = rows.batch.rows, rows.batch.targets
-            if self.posture is not None:
-                matrix, target = self.posture.append(matrix, target, q)
-            qdot = solve_rows(matrix, target, self._damping, secondary)
-        return self._limited(q, qdot, clamp)
+            matrix, target = rows.batch.rows, rows.batch.targets
+        if self.posture is not None:
+            matrix, target = self.posture.append(matrix, target, q)
+        return dls_command(matrix, target, self._damping, q, *self._kernel_terms)
 
     def _limited(
         self, q: np.ndarray, qdot: np.ndarray, clamp: list[tuple[int, float, float]] | tuple

@@ -21,8 +21,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .angles import ControllerInputError, as_vector
+from .jit import kernel
 
 
+@kernel
 def joint_limit_term(value: float, lower: float, upper: float, d: float, scale: float) -> float:
     """Eq. 4 for one joint: q̇_a [rad/s] at ``value`` [rad], limits ``lower``, ``upper`` [rad]
     (±inf allowed), activation distance ``d`` [rad] and ``scale`` = h/d² [1/(rad s)].

@@ -2,33 +2,88 @@
 
 :func:`solve_rows` gives the same joint velocity as :func:`.solver.solve` for a single level
 with damping λ > 0, with the same damping floor (:mod:`.spectral`), from the weighted rows
-directly and without input checks.
+directly and without input checks. Its arithmetic is one compiled kernel
+(:func:`single_level`, :mod:`.jit`), which the dead-zone cycle's kernel
+(:mod:`.dls_kernel`) calls as well.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 
-from .spectral import (
-    BLOCK_RATIO,
-    RELATIVE_DAMPING_SQ,
-    RELATIVE_TAPER,
-    effective_damping,
-    keep,
-    spd_solve,
-    symmetric_eigh,
-)
+from .jit import kernel
+from .spectral import BLOCK_RATIO, RELATIVE_DAMPING_SQ, RELATIVE_TAPER, keep
 
 
-@functools.lru_cache(maxsize=64)
-def _damping_matrix(size: int, damping_sq: float) -> np.ndarray:
-    """``λ² I`` (size, size), read-only, cached."""
-    matrix = damping_sq * np.eye(size)
-    matrix.flags.writeable = False
-    return matrix
+@kernel
+def _gram(rows: np.ndarray, small: bool) -> np.ndarray:
+    """``A Aᵀ`` (m, m) if ``small`` else ``Aᵀ A`` (nq, nq) of ``rows`` A (m, nq)."""
+    m, nq = rows.shape
+    if small:
+        gram = np.empty((m, m))
+        for i in range(m):
+            for j in range(i + 1):
+                total = 0.0
+                for c in range(nq):
+                    total += rows[i, c] * rows[j, c]
+                gram[i, j] = gram[j, i] = total
+        return gram
+    gram = np.empty((nq, nq))
+    for i in range(nq):
+        for j in range(i + 1):
+            total = 0.0
+            for r in range(m):
+                total += rows[r, i] * rows[r, j]
+            gram[i, j] = gram[j, i] = total
+    return gram
+
+
+@kernel
+def single_level(
+    rows: np.ndarray,
+    target: np.ndarray,
+    damping: float,
+    secondary: np.ndarray,
+    with_secondary: bool,
+) -> np.ndarray:
+    """:func:`solve_rows` compiled: ``secondary`` is used only when ``with_secondary``."""
+    m, nq = rows.shape
+    if m == 0:
+        return secondary.copy() if with_secondary else np.zeros(nq)
+    damping_sq = damping * damping
+    small = m <= nq
+    gram = _gram(rows, small)
+    size = gram.shape[0]
+    # the floors (module docstring of .solver, "Damping floor"): ‖A‖_F² is either Gram's trace
+    squared_norm = 0.0
+    for i in range(size):
+        squared_norm += gram[i, i]
+    floor_sq = RELATIVE_DAMPING_SQ * squared_norm
+    solve_sq = floor_sq if floor_sq > damping_sq else damping_sq
+    if not with_secondary:
+        for i in range(size):
+            gram[i, i] += solve_sq
+        if small:
+            return np.linalg.solve(gram, target) @ rows
+        return np.linalg.solve(gram, target @ rows)
+    taper_sq = RELATIVE_TAPER * RELATIVE_TAPER * squared_norm
+    taper = math.sqrt(taper_sq) if taper_sq > damping_sq else damping
+    eigenvalues, vectors = np.linalg.eigh(gram)
+    if not small:
+        kept = keep(eigenvalues, taper)
+        coordinates = ((target @ rows) @ vectors) / (eigenvalues + solve_sq)
+        coordinates += kept * (secondary @ vectors)
+        return vectors @ coordinates
+    if eigenvalues[0] >= (BLOCK_RATIO * taper) ** 2:  # every direction blocked exactly
+        release = 1.0 / eigenvalues
+    else:
+        release = (1.0 - keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
+    rotated = vectors.T @ rows  # Uᵀ A
+    coordinates = (target @ vectors) / (eigenvalues + solve_sq)
+    coordinates -= release * (rotated @ secondary)
+    return coordinates @ rotated + secondary
 
 
 def solve_rows(
@@ -51,38 +106,8 @@ def solve_rows(
     floor"), so a λ below the rounding of the Gram matrix gives a finite q̇, not NaN.
 
     The control loop's fast path: nothing is checked, and rows of weight 0 should be left out
-    (they change nothing but the cost).
+    (they change nothing but the cost). Float64 arrays.
     """
-    m, nq = rows.shape
-    if m == 0:
-        return np.zeros(nq) if secondary is None else secondary.copy()
-    damping_sq = damping * damping
-    small = m <= nq
-    gram = rows @ rows.T if small else rows.T @ rows
-    # the floors (module docstring, "Damping floor"), inlined: ‖A‖_F² is the trace of either Gram
-    squared_norm = math.fsum(gram.diagonal().tolist())
-    floor_sq = RELATIVE_DAMPING_SQ * squared_norm
-    floored = floor_sq > damping_sq
-    solve_sq = floor_sq if floored else damping_sq
     if secondary is None:
-        if floored:
-            gram.flat[:: gram.shape[0] + 1] += solve_sq
-        else:
-            gram += _damping_matrix(gram.shape[0], damping_sq)
-        return spd_solve(gram, target) @ rows if small else spd_solve(gram, target @ rows)
-    taper = effective_damping(damping, squared_norm, RELATIVE_TAPER)
-    eigenvalues, vectors = symmetric_eigh(gram)
-    if not small:
-        kept = keep(eigenvalues, taper)
-        rhs = target @ rows
-        return vectors @ ((rhs @ vectors) / (eigenvalues + solve_sq) + kept * (secondary @ vectors))
-    if eigenvalues[0] >= (BLOCK_RATIO * taper) ** 2:  # every direction blocked exactly
-        release = 1.0 / eigenvalues
-    else:
-        release = (1.0 - keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
-    rotated = vectors.T @ rows  # Uᵀ A
-    coordinates = (target @ vectors) / (eigenvalues + solve_sq)
-    coordinates -= release * (rotated @ secondary)
-    qdot = coordinates @ rotated
-    qdot += secondary
-    return qdot
+        return single_level(rows, target, float(damping), np.zeros(rows.shape[1]), False)
+    return single_level(rows, target, float(damping), secondary, True)

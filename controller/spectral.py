@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from .jit import kernel
+
 #: Ratio of the singular value above which a direction is blocked exactly to the damping.
 BLOCK_RATIO = 10.0
 _TAPER_WIDTH = BLOCK_RATIO - 1.0  # the taper runs from σ = λ to σ = BLOCK_RATIO · λ
@@ -56,10 +58,21 @@ def effective_damping(damping: float, squared_norm: float, relative: float) -> f
     return math.sqrt(floor_sq) if floor_sq > damping * damping else damping
 
 
+@kernel
 def keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
-    """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
-    sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
+    """Per eigen-direction of a Gram matrix (``eigenvalues`` ascending, σ² [row unit²]), how
+    much of it the null space keeps (0 … 1): 1 for σ <= λ, 0 for σ >= ``BLOCK_RATIO`` λ, a
+    cubic step between; with λ = 0, 1 exactly where σ <= ``EXACT_CUT`` · max(1, σ_max)."""
+    n = eigenvalues.shape[0]
+    out = np.empty(n)
     if damping > 0:
-        t = np.minimum(np.maximum((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0), 1)
-        return t * t * (3.0 - 2.0 * t)
-    return (sigma <= EXACT_CUT * max(1.0, float(sigma[-1]))).astype(float)
+        for i in range(n):
+            sigma = math.sqrt(max(eigenvalues[i], 0.0))
+            t = min(max((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0.0), 1.0)
+            out[i] = t * t * (3.0 - 2.0 * t)
+        return out
+    top = math.sqrt(max(eigenvalues[n - 1], 0.0)) if n else 0.0
+    cut = EXACT_CUT * max(1.0, top)
+    for i in range(n):
+        out[i] = 1.0 if math.sqrt(max(eigenvalues[i], 0.0)) <= cut else 0.0
+    return out

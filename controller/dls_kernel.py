@@ -1,0 +1,60 @@
+"""The dead-zone cycle's arithmetic after the kinematics, as one compiled kernel.
+
+:func:`dls_command` does, for one priority level with damping λ > 0, what
+:meth:`.dls_cycle.DlsCycle.reference` does through the checked functions: Eq. 4 per joint
+(:func:`.joint_limits.joint_limit_term`, only while some joint is inside its band), the damped
+level with Eq. 4 in its null space (:func:`.single_level.single_level`, the kernel of
+:func:`.solver.solve_rows`), the scaling to the velocity limits
+(:func:`.joint_limits.scale_to_velocity_limits`) and the clamp to the position limits
+(:func:`.joint_limits.clamp_to_position_limits`). The kernels it calls are the ones the
+reference functions call; the scaling and the clamp are re-stated here on floats (two lines
+each), and tests/controller/test_batch.py compares the whole cycle with the reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .jit import kernel
+from .joint_limits import joint_limit_term
+from .single_level import single_level
+
+
+@kernel
+def dls_command(
+    rows: np.ndarray,
+    target: np.ndarray,
+    damping: float,
+    q: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    distance: np.ndarray,
+    scale: np.ndarray,
+    inverse_v_max: np.ndarray,
+    inverse_dt: float,
+) -> np.ndarray:
+    """q̇ [rad/s] (nq,) at ``q`` [rad] from one level's weighted rows ``A = W J`` (m, nq) and
+    targets ``b = W ẏ`` (m,): Eq. 4 (activation ``distance`` d [rad], ``scale`` h/d²
+    [1/(rad s)] per joint) in the null space, then within 1/``inverse_v_max`` [rad/s] and such
+    that ``q + q̇ / inverse_dt`` stays within [``q_lower``, ``q_upper``]."""
+    nq = q.shape[0]
+    secondary = np.zeros(nq)
+    in_band = False
+    for j in range(nq):
+        value = q[j]
+        if value < q_lower[j] + distance[j] or value > q_upper[j] - distance[j]:
+            in_band = True
+    if in_band:
+        for j in range(nq):
+            secondary[j] = joint_limit_term(q[j], q_lower[j], q_upper[j], distance[j], scale[j])
+    qdot = single_level(rows, target, damping, secondary, in_band)
+    ratio = 0.0
+    for j in range(nq):
+        ratio = max(ratio, abs(qdot[j]) * inverse_v_max[j])
+    if ratio > 1.0:
+        qdot /= ratio
+    for j in range(nq):
+        lowest = min((q_lower[j] - q[j]) * inverse_dt, 0.0)
+        highest = max((q_upper[j] - q[j]) * inverse_dt, 0.0)
+        qdot[j] = min(max(qdot[j], lowest), highest)
+    return qdot

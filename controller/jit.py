@@ -1,0 +1,32 @@
+"""The compiler of the control cycle's kernels: numba's ``njit``, cached on disk.
+
+Every per-cycle kernel of the controller is a plain Python function decorated with
+:func:`kernel`: numba compiles it to machine code on its first call (a few seconds per kernel;
+``cache=True`` keeps the machine code in the module's ``__pycache__``, or in
+``NUMBA_CACHE_DIR`` where that is set, so that later processes load it in milliseconds).
+The reference path and the fast path call the same compiled kernels (one copy of every
+equation). :func:`warm_up` compiles (or loads) them all once, e.g. when a service starts, so
+that no control cycle pays for the compiler.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numba
+
+#: The kernels compiled so far by :func:`kernel`, with an example call each for :func:`warm_up`.
+_KERNELS: list[Callable] = []
+
+
+def kernel(function: Callable) -> Callable:
+    """``function`` compiled by ``numba.njit`` (no Python objects inside; cached on disk;
+    IEEE semantics kept: no fast-math, so results equal numpy's up to the LAPACK routine)."""
+    compiled = numba.njit(cache=True, nogil=True)(function)
+    _KERNELS.append(compiled)
+    return compiled
+
+
+def compiled_count() -> int:
+    """How many kernels have been compiled or loaded for at least one signature."""
+    return sum(1 for k in _KERNELS if k.signatures)
