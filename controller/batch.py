@@ -30,13 +30,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .angles import TWO_PI
+from .batch_kernel import chain_rows, relative_jacobian
 from .linkages import kernel
-from .range_control import range_spec, range_terms
+from .range_control import range_spec
 from .task import ChainTask
 
 _PI = math.pi
-_INV_TWO_PI = 1.0 / TWO_PI
 
 
 def _axis_parameters(task: ChainTask, i: int) -> tuple:
@@ -86,9 +85,9 @@ class ChainBatch:
         self._set_axes(tasks, entries, starts)
         r = len(self._axes)
         # the last evaluation
-        self._terms: list[float] = []
+        self._terms = np.zeros(0)
         self._relative_jacobian = np.zeros((6 * k, nq))
-        self.weights: list[float] = []
+        self.weights = np.zeros(r)
         self.complete = True
         #: the weighted rows ``W J`` (r, nq) and targets ``W ẏ`` (r,) of the important axes
         self.rows = np.zeros((r, nq))
@@ -120,10 +119,17 @@ class ChainBatch:
         for task in tasks:
             starts.append(start)
             start += 6 + len(entries[task.linkage])
-        self._value_terms = [starts[c] + i for c in range(k) for i in range(6)]
-        self._entry_terms = [
-            starts[c] + 6 + e for c, t in enumerate(tasks) for e in range(len(entries[t.linkage]))
-        ]
+        self._value_terms = np.array(
+            [starts[c] + i for c in range(k) for i in range(6)], dtype=np.intp
+        )
+        self._entry_terms = np.array(
+            [
+                starts[c] + 6 + e
+                for c, t in enumerate(tasks)
+                for e in range(len(entries[t.linkage]))
+            ],
+            dtype=np.intp,
+        )
         self._entry_index = np.array(
             [36 * c + i for c, t in enumerate(tasks) for i in entries[t.linkage]],
             dtype=np.intp,
@@ -139,20 +145,19 @@ class ChainBatch:
         starts: list[int],
     ) -> None:
         """Eq. 2a/2b parameters of the important axes, as plain floats, and their rows of W L."""
-        k = self.size
         axes = []
-        sources = []  # (term position, important axis) per entry of the weighted rows
-        select_index = []
+        sources = []  # (term position, important axis, J_rel row) per entry of W L
         for c, task in enumerate(tasks):
             for i in np.flatnonzero(task.importance).tolist():
                 axis = len(axes)
                 axes.append((starts[c] + i, *_axis_parameters(task, i)))
                 for e, flat in enumerate(entries[task.linkage]):
                     if flat // 6 == i:
-                        sources.append((starts[c] + 6 + e, axis))
-                        select_index.append(axis * 6 * k + 6 * c + flat % 6)
-        self._axes = tuple(axes)
-        self._sources = tuple(sources)
+                        sources.append((starts[c] + 6 + e, axis, 6 * c + flat % 6))
+        #: per important axis its term and Eq. 2a/2b parameters (batch_kernel's columns)
+        self._axes = np.array(axes, dtype=float).reshape(len(axes), 11)
+        #: per entry of W L: its term, its axis and its row of the stacked J_rel
+        self._sources = np.array(sources, dtype=np.intp).reshape(len(sources), 3)
         self.important = np.array(
             [6 * c + i for c, t in enumerate(tasks) for i in range(6) if t.importance[i] != 0.0],
             dtype=np.intp,
@@ -169,80 +174,44 @@ class ChainBatch:
         self._importance = np.array([t.importance[i] for t, i in important])
         self._satisfied_lo = np.array([a[9] for a in axes])
         self._satisfied_hi = np.array([a[10] for a in axes])
-        self._select = np.zeros((len(axes), 6 * k))
-        self._select_flat = self._select.reshape(-1)
-        self._select_index = np.array(select_index, dtype=np.intp)
 
     def evaluate(
-        self, tool_poses: Sequence[np.ndarray], tool_jacobians: Sequence[np.ndarray]
+        self, tool_poses: Sequence[np.ndarray], tool_jacobians: np.ndarray | Sequence[np.ndarray]
     ) -> None:
         """Evaluate every chain from its tool frame's pose and Jacobian.
 
-        ``tool_poses[s]`` the homogeneous (4, 4) pose of tool frame s ([m]); ``tool_jacobians[s]``
-        its ``LOCAL_WORLD_ALIGNED`` frame Jacobian (6, nq), in the frame of the object poses.
-        Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and the per-axis lists.
+        ``tool_poses[s]`` the homogeneous (4, 4) pose of tool frame s ([m]); ``tool_jacobians``
+        (slots, 6, nq) their ``LOCAL_WORLD_ALIGNED`` frame Jacobians, in the frame of the object
+        poses. Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and :attr:`weights`.
         """
         if self._single_slot:
             relative = np.matmul(self._inverse_rows, tool_poses[0]).tolist()
         else:
             relative = np.matmul(self._inverse_rows, np.array(tool_poses)[self._slots]).tolist()
-        terms: list[float] = []
+        terms: tuple[float, ...] = ()
         for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
             terms += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
-        self._terms = terms
-
-        weights, targets, self.complete = self._range_terms(terms)
-        self.weights = weights
-
-        # J_rel of every chain, then A = (W L) J_rel and b = W ẏ
-        if self._single_slot:
-            relative_jacobian = self._block_rows @ tool_jacobians[0]
-        else:
-            stacked = np.array(tool_jacobians)[self._slots]
-            relative_jacobian = np.matmul(self._block, stacked).reshape(6 * self.size, self.nq)
-        self._relative_jacobian = relative_jacobian
-        if weights:
-            self._select_flat[self._select_index] = [
-                terms[term] * weights[axis] for term, axis in self._sources
-            ]
-            self.rows = self._select @ relative_jacobian
-            self.targets = np.array(targets)
-
-    def _range_terms(self, terms: list[float]) -> tuple[list[float], list[float], bool]:
-        """Eq. 2a (velocity), Eq. 2b (weight) and the completion test of the important axes
-        at the cycle's ``terms``: weights, weighted targets ``W ẏ`` and whether all held."""
-        weights: list[float] = []
-        targets: list[float] = []
-        complete = True
-        floor = math.floor
-        for (
-            term,
-            lower,
-            upper,
-            inverse,
-            point,
-            wrap,
-            reference,
-            gain,
-            importance,
-            slo,
-            shi,
-        ) in self._axes:
-            y = terms[term]
-            if wrap:  # the shortest way round: y + 2π k in (ref − π, ref + π]
-                y = y + TWO_PI * floor((reference - y) * _INV_TWO_PI)
-            if complete and not slo <= y <= shi:
-                complete = False
-            velocity, weight = range_terms(y, lower, upper, inverse, point, gain)
-            weight *= importance
-            weights.append(weight)
-            targets.append(weight * (velocity * importance))
-        return weights, targets, complete
+        self._terms = terms = np.array(terms)
+        # J_rel of every chain, then Eq. 2a/2b, A = (W L) J_rel and b = W ẏ (compiled)
+        tool_jacobians = np.asarray(tool_jacobians, dtype=float)
+        relative_jacobian(self._block, tool_jacobians, self._slots, self._relative_jacobian)
+        r = self._axes.shape[0]
+        self.weights = np.empty(r)
+        self.targets = np.empty(r)
+        self.rows = np.empty((r, self.nq))
+        self.complete = chain_rows(
+            terms,
+            self._axes,
+            self._sources,
+            self._relative_jacobian,
+            self.weights,
+            self.targets,
+            self.rows,
+        )
 
     def fill_values(self, values: np.ndarray) -> None:
         """Write the last evaluation's values (6k,) [m]/[rad] into ``values``."""
-        terms = self._terms
-        values[:] = [terms[t] for t in self._value_terms]
+        values[:] = self._terms[self._value_terms]
 
     def fill(
         self,
@@ -255,8 +224,7 @@ class ChainBatch:
         """Write the last evaluation's per-row arrays: values (6k,), task Jacobian (6k, nq),
         velocity, weights and satisfied (6k,) (unimportant rows keep 0, 0 and True)."""
         self.fill_values(values)
-        terms = self._terms
-        self._linkage_flat[self._entry_index] = [terms[t] for t in self._entry_terms]
+        self._linkage_flat[self._entry_index] = self._terms[self._entry_terms]
         np.matmul(
             self._linkage,
             self._relative_jacobian.reshape(self.size, 6, self.nq),

@@ -63,7 +63,7 @@ class ChainRows:
         self.complete = rows == 0
         self._oMf = data.oMf
         self._tool_pose = [np.eye(4) for _ in self._frame_ids]
-        self._tool_jacobian = [np.zeros((6, nq)) for _ in self._frame_ids]
+        self._tool_jacobian = np.zeros((len(self._frame_ids), 6, nq))
         self.forces: list[np.ndarray | None] = [None] * len(chains)
 
     # -- one evaluation ---------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .angles import TWO_PI, ControllerInputError, as_vector
+from .jit import kernel
 from .parameters import COMPLETION_ANGULAR, COMPLETION_LINEAR
 
 _INV_TWO_PI = 1.0 / TWO_PI
@@ -39,6 +40,7 @@ LINEAR_TOLERANCE = COMPLETION_LINEAR
 ANGULAR_TOLERANCE = COMPLETION_ANGULAR
 
 
+@kernel
 def range_terms(
     y: float, lower: float, upper: float, inverse_margin: float, point: bool, gain: float
 ) -> tuple[float, float]:

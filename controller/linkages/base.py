@@ -21,6 +21,8 @@ from typing import NamedTuple
 import numpy as np
 from symbolink.core import Linkage
 
+from ..jit import kernel
+
 #: [m] floor of horizontal distances in rows that divide by them (angle/azimuth, pitch).
 DISTANCE_EPSILON = 1e-3
 #: Floor of cos(roll) in the rows of ``pitch`` and ``yaw`` (Euler singularity at roll = ±π/2).
@@ -39,11 +41,13 @@ class LinkageKernel(NamedTuple):
     pose: Callable[[tuple[float, ...]], tuple[np.ndarray, np.ndarray]]
 
 
+@kernel
 def wrap(angle: float) -> float:
     """``angle`` [rad] wrapped to (−π, π]."""
     return PI - (PI - angle) % TWO_PI
 
 
+@kernel
 def orientation(
     m00: float, m10: float, r20: float, r21: float, r22: float
 ) -> tuple[float, float, float, float, float, float, float]:
@@ -79,6 +83,7 @@ class FacingAxis(NamedTuple):
     orientation: tuple[float, float, float, float, float, float, float]
 
 
+@kernel
 def facing_axis(
     r00: float, r10: float, r20: float, r21: float, r22: float, px: float, py: float
 ) -> FacingAxis:
@@ -115,6 +120,7 @@ def tool_rotation(heading: float | None, roll: float, pitch: float, yaw: float) 
     return rotation_object_b @ rz(pitch) @ ry(roll) @ rx(yaw)
 
 
+@kernel
 def towards_axis_terms(
     ct: float, st: float, ca: float, sa: float, cb: float, tb: float, j00: float, j01: float
 ) -> tuple[float, ...]:

@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 from symbolink.core import Linkage
 
+from ..jit import kernel
 from .base import LinkageKernel, orientation, tool_rotation
 
 ENTRIES = (0, 7, 14, 21, 22, 27, 28, 29, 33, 34)
 
 
+@kernel
 def pose_terms(
     r00: float, r10: float, r20: float, r21: float, r22: float, px: float, py: float, pz: float
 ) -> tuple[float, ...]:

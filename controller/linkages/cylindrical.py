@@ -9,6 +9,7 @@ import math
 import numpy as np
 from symbolink.core import Linkage
 
+from ..jit import kernel
 from .base import (
     LinkageKernel,
     facing_axis,
@@ -20,6 +21,7 @@ from .base import (
 ENTRIES = (0, 1, 6, 7, 14, 21, 22, 24, 25, 27, 28, 29, 33, 34)
 
 
+@kernel
 def pose_terms(
     r00: float, r10: float, r20: float, r21: float, r22: float, px: float, py: float, pz: float
 ) -> tuple[float, ...]:
