@@ -34,6 +34,15 @@ import numpy as np
 import pinocchio as pin
 
 from .collision import PENETRATION_TOLERANCE, CollisionModel
+from .damper_kernel import (
+    active_pairs,
+    approach_bounds,
+    damper_limits,
+    damper_rows,
+    due_pairs,
+    near_pairs,
+    needed_pairs,
+)
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -103,22 +112,21 @@ class CollisionDampers:
             self.distances = np.array([r.min_distance for r in self._results])
             self._moved[:] = 0.0
             self.queries += self.size
-        else:
-            moved = self._moved
-            moved += self.pair_reach @ np.abs(q - last)
-            due = (moved >= self._slack).nonzero()[0].tolist()
+        else:  # the broad phase (compiled): moved += R |q − last|, due where moved >= slack
+            due = due_pairs(self.pair_reach, q, last, self._moved, self._slack).tolist()
             if due:
                 geometry, geometry_data = self._geometry, self._geometry_data
                 pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
                 compute, distances = pin.computeDistance, self.distances
                 for i in due:
                     distances[i] = compute(geometry, geometry_data, i).min_distance
-                    moved[i] = 0.0
                 self.queries += len(due)
-        self._slack = slack = self.distances - self._activation
-        self._active = (slack < 0.0).nonzero()[0]
+        self._active = active_pairs(self.distances, self._activation, self._slack)
         self._active_count = self._active.shape[0]
-        self._last_q = None if q is None else q.copy()
+        if q is None:
+            self._last_q = None
+        elif last is None:
+            self._last_q = q.copy()
         return self.distances
 
     @property
@@ -143,8 +151,7 @@ class CollisionDampers:
         # (R |Δq|, chords included) can end below it: d − floor = max(d − d_s, 0) + 1e-6
         if approach is None:
             approach = self.approach_bound(qdot)
-        gap = np.maximum(self.distances - self._safety, 0.0)
-        near = (gap + PENETRATION_TOLERANCE <= approach * dt).nonzero()[0]
+        near = near_pairs(self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE)
         if not near.size:
             return 1.0
         floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
@@ -164,11 +171,11 @@ class CollisionDampers:
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
-        return self.pair_reach @ np.abs(qdot)
+        return approach_bounds(self.pair_reach, qdot)
 
     def limits(self, pairs: np.ndarray) -> np.ndarray:
         """``h`` [m/s] of the dampers of ``pairs`` (indices): ξ (d − d_s) / (d_i − d_s)."""
-        return (self.distances[pairs] - self._safety[pairs]) * self._gain_per_span[pairs]
+        return damper_limits(pairs, self.distances, self._safety, self._gain_per_span)
 
     def needed(
         self, qdot: np.ndarray, approach: np.ndarray | None = None
@@ -181,13 +188,11 @@ class CollisionDampers:
         so a pair with ``R_p |q̇| <= h_p`` satisfies its row whatever the witness points are;
         only the others need their row. ``approach``: :meth:`approach_bound` of ``qdot``.
         """
-        active = self._active
-        limits = self.limits(active)
         if approach is None:
-            need = self.pair_reach[active] @ np.abs(qdot) > limits
-        else:
-            need = approach[active] > limits
-        return active[need], limits[need]
+            approach = self.approach_bound(qdot)
+        return needed_pairs(
+            self._active, approach, self.distances, self._safety, self._gain_per_span
+        )
 
     def rows(
         self, data: pin.Data, pairs: np.ndarray | None = None, limits: np.ndarray | None = None
@@ -213,7 +218,7 @@ class CollisionDampers:
                 nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
                 px, py, pz = result.getNearestPoint1().tolist()
                 witness[row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
-            return (witness @ data.J) * self._masks[pairs, 0], limits
+            return damper_rows(witness, data.J, self._masks, pairs, False), limits
         witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
         for row, index in enumerate(pairs.tolist()):
             result = results[index]
@@ -230,8 +235,7 @@ class CollisionDampers:
                 px * ny - py * nx,
             )
         # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        moved = (witness @ data.J).reshape(count, 2, self._model.nv) * self._masks[pairs]
-        return moved[:, 0] - moved[:, 1], limits
+        return damper_rows(witness, data.J, self._masks, pairs, True), limits
 
 
 def _support_masks(model: pin.Model) -> np.ndarray:

@@ -1,0 +1,134 @@
+"""The collision dampers' per-cycle arithmetic between coal's distance queries, compiled.
+
+What :class:`~.dampers.CollisionDampers` computes each cycle besides the queries themselves
+(see :mod:`.dampers` for the broad phase and the damper's form): the pairs whose motion bound
+has used up their slack, the pairs within their activation distance, the approach bounds
+``R |q̇|`` [m/s] and the damper limits ``h = ξ (d − d_s) / (d_i − d_s)`` [m/s], and the rows
+``G = nᵀ (J_p1 − J_p2)`` [m/rad] from the witness points. One copy each: the reference and the
+fast path of :class:`~.safe_command.SafeCommand` both call these.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .jit import kernel
+
+
+@kernel
+def due_pairs(
+    pair_reach: np.ndarray, q: np.ndarray, last: np.ndarray, moved: np.ndarray, slack: np.ndarray
+) -> np.ndarray:
+    """The pairs to measure again at ``q`` [rad]: ``moved += R |q − last|`` [m] (in place),
+    ``last[:] = q``; the pairs with ``moved >= slack``, their ``moved`` reset to 0."""
+    pairs, nv = pair_reach.shape
+    step = np.abs(q - last)
+    last[:] = q
+    due = np.empty(pairs, dtype=np.intp)
+    count = 0
+    for p in range(pairs):
+        total = moved[p]
+        for j in range(nv):
+            total += pair_reach[p, j] * step[j]
+        if total >= slack[p]:
+            due[count] = p
+            count += 1
+            total = 0.0
+        moved[p] = total
+    return due[:count]
+
+
+@kernel
+def active_pairs(distances: np.ndarray, activation: np.ndarray, slack: np.ndarray) -> np.ndarray:
+    """``slack = d − d_a`` [m] (in place) and the pairs with ``slack < 0`` (indices)."""
+    n = distances.shape[0]
+    active = np.empty(n, dtype=np.intp)
+    count = 0
+    for p in range(n):
+        slack[p] = distances[p] - activation[p]
+        if slack[p] < 0.0:
+            active[count] = p
+            count += 1
+    return active[:count]
+
+
+@kernel
+def approach_bounds(pair_reach: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+    """[m/s] per pair: ``R |q̇|``, no faster do its two shapes approach under ``qdot``."""
+    pairs, nv = pair_reach.shape
+    out = np.empty(pairs)
+    for p in range(pairs):
+        total = 0.0
+        for j in range(nv):
+            total += pair_reach[p, j] * abs(qdot[j])
+        out[p] = total
+    return out
+
+
+@kernel
+def damper_limits(
+    pairs: np.ndarray, distances: np.ndarray, safety: np.ndarray, gain_per_span: np.ndarray
+) -> np.ndarray:
+    """``h`` [m/s] of the dampers of ``pairs``: ξ (d − d_s) / (d_i − d_s)."""
+    out = np.empty(pairs.shape[0])
+    for i in range(pairs.shape[0]):
+        p = pairs[i]
+        out[i] = (distances[p] - safety[p]) * gain_per_span[p]
+    return out
+
+
+@kernel
+def needed_pairs(
+    active: np.ndarray,
+    approach: np.ndarray,
+    distances: np.ndarray,
+    safety: np.ndarray,
+    gain_per_span: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ``active`` pairs whose approach bound [m/s] exceeds their ``h``, and those ``h``."""
+    limits = damper_limits(active, distances, safety, gain_per_span)
+    keep = approach[active] > limits
+    return active[keep], limits[keep]
+
+
+@kernel
+def near_pairs(
+    distances: np.ndarray, safety: np.ndarray, approach: np.ndarray, dt: float, tolerance: float
+) -> np.ndarray:
+    """The pairs with ``max(d − d_s, 0) + tolerance <= approach · dt`` [m]: only these can end
+    a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``."""
+    n = distances.shape[0]
+    near = np.empty(n, dtype=np.intp)
+    count = 0
+    for p in range(n):
+        if max(distances[p] - safety[p], 0.0) + tolerance <= approach[p] * dt:
+            near[count] = p
+            count += 1
+    return near[:count]
+
+
+@kernel
+def damper_rows(
+    witness: np.ndarray, jacobian: np.ndarray, masks: np.ndarray, pairs: np.ndarray, two: bool
+) -> np.ndarray:
+    """``G`` (pairs, nv) [m/rad]: per pair ``[n, p₁ × n] J ⊙ m₁`` (minus the same of point 2
+    when ``two``). ``witness`` (pairs or 2·pairs, 6) the rows ``[n, p × n]`` of the witness
+    points (point 1, point 2 of each pair when ``two``), ``jacobian`` (6, nv) the joints'
+    Jacobians ``[v at the origin; ω]`` in the world frame side by side, ``masks`` (all pairs,
+    2, nv) the supports of each pair's shapes."""
+    count = pairs.shape[0]
+    nv = jacobian.shape[1]
+    out = np.zeros((count, nv))
+    points = 2 if two else 1
+    for row in range(count):
+        pair = pairs[row]
+        for point in range(points):
+            w = witness[points * row + point]
+            sign = 1.0 if point == 0 else -1.0
+            for j in range(nv):
+                if masks[pair, point, j] != 0.0:
+                    total = 0.0
+                    for e in range(6):
+                        total += w[e] * jacobian[e, j]
+                    out[row, j] += sign * total * masks[pair, point, j]
+    return out
