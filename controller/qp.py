@@ -31,6 +31,7 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
+from .projection import closed_projection
 from .spectral import symmetric_eigh
 
 
@@ -108,43 +109,15 @@ def project(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     return QPResult(_clipped(x, hard), True)
 
 
-#: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
-_KKT_TOLERANCE = 1e-12
-
-
 def project_fast(qdot: np.ndarray, hard: HardConstraints) -> QPResult:
     """:func:`project`, first by its closed form: with A the rows ``G q̇ <= h`` that ``qdot``
     violates (by ``e = A q̇ − h_A > 0``), ``x = q̇ − Aᵀ μ`` with ``(A Aᵀ) μ = e`` is the
     projection when the KKT conditions certify it (``μ >= 0``, every row and bound satisfied,
     the rows of A binding: then x is the unique minimiser of the strictly convex
     ``½‖x − q̇‖²``). Otherwise (a bound or another row binds, or A Aᵀ is singular) daqp solves
-    it (:func:`project`)."""
-    G, h = hard.G, hard.h
-    excess = G @ qdot - h
-    violated = excess > 0.0
-    rows, excess = G[violated], excess[violated]
-    count = rows.shape[0]
-    if count == 1:  # the common case: one row, μ = e / ‖a‖² (> 0)
-        row = rows[0]
-        norm = float(row @ row)
-        if not norm > 0.0:
-            return project(qdot, hard)
-        x = qdot - (float(excess[0]) / norm) * row
-    elif count:
-        try:
-            multipliers = np.linalg.solve(rows @ rows.T, excess)
-        except np.linalg.LinAlgError:  # parallel rows: A Aᵀ singular
-            return project(qdot, hard)
-        if not multipliers.min() >= 0.0:
-            return project(qdot, hard)
-        x = qdot - multipliers @ rows
-        if not (np.abs(rows @ x - hard.h[violated]) <= _KKT_TOLERANCE * 1e3).all():
-            return project(qdot, hard)  # the solve lost the rows' equality (ill-conditioned)
-    else:
-        return project(qdot, hard)
-    if (G @ x <= h + _KKT_TOLERANCE).all() and (x >= hard.lower).all() and (x <= hard.upper).all():
-        return QPResult(x, True)
-    return project(qdot, hard)
+    it (:func:`project`). The closed form is compiled (:func:`.projection.closed_projection`)."""
+    x, certified = closed_projection(qdot, hard.G, hard.h, hard.lower, hard.upper)
+    return QPResult(x, True) if certified else project(qdot, hard)
 
 
 def solve_lexicographic(
