@@ -24,7 +24,6 @@ on these 7-variable problems (about 30 µs against 12 µs on the benchmark machi
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -32,7 +31,7 @@ import daqp
 import numpy as np
 
 from .projection import closed_projection
-from .spectral import symmetric_eigh
+from .qp_kernel import free_directions, stage_problem
 
 
 class HardConstraints(NamedTuple):
@@ -132,7 +131,8 @@ def solve_lexicographic(
     A zero ``secondary`` is left out: within the free directions the levels above leave it
     would minimise ‖q̇‖², which their damping term λ²‖q̇‖² already does there. The free
     directions of a level come from the eigen-decomposition of its reduced Gram matrix
-    (eigenvalues σ² <= λ²: free, the others held).
+    (eigenvalues σ² <= λ²: free, the others held). Each level's QP is built by the compiled
+    :func:`.qp_kernel.stage_problem` and solved by daqp.
     """
     nq = hard.lower.shape[0]
     stages: list[tuple[np.ndarray | None, np.ndarray]] = [
@@ -142,22 +142,29 @@ def solve_lexicographic(
         stages.append((None, np.asarray(secondary, dtype=float)))  # None: the identity rows
     if not stages:
         stages.append((np.zeros((0, nq)), np.zeros(0)))
-    x: np.ndarray | None = None  # the levels' solution so far (None: 0, nothing solved)
-    basis: np.ndarray | None = None  # N: the free directions left so far (None: all)
+    # the levels' solution x and free directions N so far (placeholders until solved / held)
+    x, basis = np.zeros(nq), np.zeros((nq, nq))
+    solved = held = False
     lam2 = damping * damping
     cut2 = max(damping, 1e-9) ** 2
+    G, h = np.ascontiguousarray(hard.G, dtype=float), np.ascontiguousarray(hard.h, dtype=float)
     for index, (rows, target) in enumerate(stages):
-        reduced, z = _stage(rows, target, x, basis, hard, lam2)
+        identity = rows is None
+        reduced, hessian, cost, matrix, upper, lower = stage_problem(
+            basis if identity else rows, identity, target, x, solved, basis, held,
+            hard.lower, hard.upper, G, h, lam2,
+        )  # fmt: skip
+        z = _solve(hessian, cost, matrix, upper, lower)
         if z is None:
             if index == 0:
                 return QPResult(np.zeros(nq), False, 0)
             return QPResult(_clipped(x, hard), False, index)
-        x = z if x is None else x + (z if basis is None else basis @ z)
+        x = (x + basis @ z if held else x + z) if solved else z
+        solved = True
         if index == len(stages) - 1 or not reduced.size:
             break
-        eigenvalues, vectors = symmetric_eigh(reduced.T @ reduced)
-        free = vectors[:, eigenvalues <= cut2]
-        basis = free if basis is None else basis @ free
+        basis = free_directions(reduced, cut2, basis, held)
+        held = True
         if basis.shape[1] == 0:
             break
     return QPResult(_clipped(x, hard), True)
@@ -166,53 +173,6 @@ def solve_lexicographic(
 def _clipped(x: np.ndarray, hard: HardConstraints) -> np.ndarray:
     """``x`` [rad/s] clipped to the bounds (the solver's last rounding)."""
     return np.minimum(np.maximum(x, hard.lower), hard.upper)
-
-
-@functools.lru_cache(maxsize=8)
-def _identity(n: int) -> np.ndarray:
-    """The (n, n) identity, read-only, cached."""
-    eye = np.eye(n)
-    eye.flags.writeable = False
-    return eye
-
-
-def _stage(
-    rows: np.ndarray | None,
-    target: np.ndarray,
-    x: np.ndarray | None,
-    basis: np.ndarray | None,
-    hard: HardConstraints,
-    lam2: float,
-) -> tuple[np.ndarray, np.ndarray | None]:
-    """One level in the free directions ``basis`` around the levels' solution ``x`` (None: 0):
-    ``min ‖A (x + N z) − b‖² + λ² ‖x + N z‖²`` under ``hard``; ``(A N, z)``, z None if
-    infeasible. ``rows`` None: the identity."""
-    identity = rows is None
-    if identity:
-        rows = _identity(hard.lower.shape[0])
-    if basis is None:
-        reduced = rows
-    elif identity:
-        reduced = basis  # I N = N
-    else:
-        reduced = rows @ basis
-    r = reduced.shape[1]
-    hessian = reduced.T @ reduced
-    hessian.flat[:: r + 1] += max(lam2, 1e-12)
-    if x is None:  # nothing solved yet (x = 0, so basis is None too): the bounds as bounds
-        cost = -(reduced.T @ target) if rows.size else np.zeros(r)
-        return reduced, _bounded(hessian, cost, hard, None)
-    cost = lam2 * (x if basis is None else basis.T @ x)
-    if rows.size:
-        cost -= reduced.T @ (target - (x if identity else rows @ x))
-    if basis is None:  # nothing held yet: the bounds as bounds
-        return reduced, _bounded(hessian, cost, hard, x)
-    # the bounds on x + N z as two-sided rows N z, then the inequalities
-    k = hard.h.shape[0]
-    rows_z = np.vstack((basis, hard.G @ basis)) if k else basis
-    upper = np.concatenate((hard.upper - x, hard.h - hard.G @ x))
-    lower = np.concatenate((hard.lower - x, _unbounded(k)))
-    return reduced, _solve(hessian, cost, rows_z, upper, lower)
 
 
 _NO_LOWER = np.full(64, -_INFINITY)  # daqp's −∞, for one-sided rows (sliced, never written)

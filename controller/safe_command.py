@@ -27,6 +27,7 @@ from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
 from .qp import HardConstraints, project, project_fast, solve_lexicographic
+from .qp_kernel import joint_bounds
 from .robot_model import RobotModel
 from .scene import Scene
 
@@ -85,8 +86,7 @@ class SafeCommand:
     ) -> HardConstraints:
         """Bounds at ``q`` and the dampers of the pairs within their activation distance
         (``rows``: those dampers' ``(G, h)`` if the caller has them)."""
-        lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
-        upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
+        lower, upper = joint_bounds(q, self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
         if rows is None:
             rows = self._no_rows
             dampers = self.dampers
@@ -95,7 +95,7 @@ class SafeCommand:
                     dampers.measure(data, q)
                 if dampers.active:
                     rows = dampers.rows(data)
-        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), *rows)
+        return HardConstraints(lower, upper, *rows)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
         """The DLS command ``qdot`` [rad/s] (already within the bounds) made to satisfy the
