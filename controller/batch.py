@@ -32,6 +32,7 @@ import numpy as np
 
 from .batch_kernel import chain_rows, relative_jacobian
 from .linkages import kernel
+from .linkages.compiled import CODES, chain_terms, compiled
 from .range_control import range_spec
 from .task import ChainTask
 
@@ -77,11 +78,14 @@ class ChainBatch:
         self.nq = nq
         kernels = [kernel(t.linkage) for t in tasks]  # one per linkage kind (an error if none)
         self._pose_terms = tuple(k.pose_terms for k in kernels)
+        #: every kind has a branch in the compiled chain_terms: one call for all chains
+        self._compiled = all(compiled(t.linkage) for t in tasks)
+        self._codes = np.array([CODES.get(t.linkage, -1) for t in tasks], dtype=np.intp)
         entries = {t.linkage: k.entries for t, k in zip(tasks, kernels, strict=True)}
         self._slots = np.array(slots, dtype=np.intp)
-        self._single_slot = len(set(slots)) <= 1
         self._set_object_frames(object_poses)
         starts = self._set_term_layout(tasks, entries)
+        self._starts = np.array(starts, dtype=np.intp)
         self._set_axes(tasks, entries, starts)
         r = len(self._axes)
         # the last evaluation
@@ -119,6 +123,7 @@ class ChainBatch:
         for task in tasks:
             starts.append(start)
             start += 6 + len(entries[task.linkage])
+        self._term_count = start
         self._value_terms = np.array(
             [starts[c] + i for c in range(k) for i in range(6)], dtype=np.intp
         )
@@ -184,14 +189,19 @@ class ChainBatch:
         (slots, 6, nq) their ``LOCAL_WORLD_ALIGNED`` frame Jacobians, in the frame of the object
         poses. Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and :attr:`weights`.
         """
-        if self._single_slot:
-            relative = np.matmul(self._inverse_rows, tool_poses[0]).tolist()
-        else:
-            relative = np.matmul(self._inverse_rows, np.array(tool_poses)[self._slots]).tolist()
-        terms: tuple[float, ...] = ()
-        for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
-            terms += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
-        self._terms = terms = np.array(terms)
+        tool_poses = np.asarray(tool_poses, dtype=float)
+        if self._compiled:
+            terms = np.empty(self._term_count)
+            chain_terms(
+                self._inverse_rows, tool_poses, self._slots, self._codes, self._starts, terms
+            )
+        else:  # a kind without a compiled branch: its kernel chain by chain
+            relative = np.matmul(self._inverse_rows, tool_poses[self._slots]).tolist()
+            values: tuple[float, ...] = ()
+            for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
+                values += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
+            terms = np.array(values)
+        self._terms = terms
         # J_rel of every chain, then Eq. 2a/2b, A = (W L) J_rel and b = W ẏ (compiled)
         tool_jacobians = np.asarray(tool_jacobians, dtype=float)
         relative_jacobian(self._block, tool_jacobians, self._slots, self._relative_jacobian)

@@ -62,7 +62,7 @@ class ChainRows:
         self._values_current = self._arrays_current = True
         self.complete = rows == 0
         self._oMf = data.oMf
-        self._tool_pose = [np.eye(4) for _ in self._frame_ids]
+        self._tool_pose = np.tile(np.eye(4), (len(self._frame_ids), 1, 1))
         self._tool_jacobian = np.zeros((len(self._frame_ids), 6, nq))
         self.forces: list[np.ndarray | None] = [None] * len(chains)
 

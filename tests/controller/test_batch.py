@@ -102,7 +102,8 @@ def test_batched_cycle_equals_the_reference_cycle(name, dt, make_chain, robot, s
     reference = StepController(step, robot, scene, options, fast=False)
     assert fast.fast and not reference.fast
     assert fast.cycle.clamp_always == (dt == 0.1)
-    assert fast.rows.batch._single_slot == (name != "two tools")
+    assert fast.rows.batch._compiled  # every kind here has a branch in the compiled dispatch
+    assert len(set(fast.rows.batch._slots.tolist())) == (2 if name == "two tools" else 1)
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     clamped = 0
     for q in _configurations(robot, rng, 60 if dt == 0.005 else 20):
