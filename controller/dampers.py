@@ -135,6 +135,11 @@ class CollisionDampers:
         return self._active_count
 
     @property
+    def active_pairs(self) -> np.ndarray:
+        """The pairs (indices) within d_i + :attr:`step_reach` at the last :meth:`measure`."""
+        return self._active
+
+    @property
     def active(self) -> bool:
         """Whether some pair is within d_i + :attr:`step_reach` (its damper row is set up)."""
         return self._active_count > 0

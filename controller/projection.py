@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .damper_kernel import approach_bounds
 from .jit import kernel
 
 #: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
@@ -49,3 +50,44 @@ def closed_projection(
             return qdot.copy(), False
     certified = (G @ x <= h + KKT_TOLERANCE).all() and (x >= lower).all() and (x <= upper).all()
     return x, certified
+
+
+#: outcomes of :func:`damper_projection`
+UNCHANGED, PROJECTED, UNCERTIFIED = 0, 1, 2
+
+
+@kernel
+def damper_projection(
+    qdot: np.ndarray,
+    G: np.ndarray,
+    h: np.ndarray,
+    reach: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    slack: float,
+) -> tuple[np.ndarray, int]:
+    """The DLS command made to satisfy the dampers ``G q̇ <= h`` [m/s] of the active pairs
+    (rows (a, nv); ``reach`` their R_p (a, nv) [m]) and the bounds, as
+    :meth:`.SafeCommand.filter` does it: ``qdot`` unchanged if it satisfies the rows it might
+    violate (``R_p |q̇| > h_p``, :func:`.damper_kernel.approach_bounds`) within ``slack``; else
+    projected onto
+    them (:func:`closed_projection`), and onto every further row the projection might
+    violate, until it might violate no other. ``(x, outcome)``: ``UNCERTIFIED`` where a
+    projection is not certified (daqp must solve it; x is then meaningless)."""
+    chosen = approach_bounds(reach, qdot) > h
+    index = np.flatnonzero(chosen)
+    if ((G[index] @ qdot) <= h[index] + slack).all():
+        return qdot, UNCHANGED
+    while True:
+        x, certified = closed_projection(qdot, G[index], h[index], lower, upper)
+        if not certified:
+            return x, UNCERTIFIED
+        more = False
+        approach = approach_bounds(reach, x)
+        for p in range(G.shape[0]):
+            if not chosen[p] and approach[p] > h[p]:
+                chosen[p] = True
+                more = True
+        if not more:
+            return x, PROJECTED
+        index = np.flatnonzero(chosen)

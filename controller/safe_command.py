@@ -26,6 +26,7 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
+from .projection import PROJECTED, UNCHANGED, damper_projection
 from .qp import HardConstraints, project, project_fast, solve_lexicographic
 from .qp_kernel import joint_bounds
 from .robot_model import RobotModel
@@ -113,12 +114,20 @@ class SafeCommand:
                 qdot = self._projected(q, qdot, data, rows, limits)
             return self._look_ahead(q, qdot)
         approach = dampers.approach_bound(qdot)
-        pairs, limits = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
+        pairs, needed = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
         if not pairs.size:
             return self._look_ahead(q, qdot, approach)
-        rows, limits = dampers.rows(data, pairs, limits)
-        if (rows @ qdot <= limits + _DAMPER_SLACK).all():
+        # every active pair's row (a handful), then the projection loop below compiled
+        rows, limits = dampers.rows(data)
+        lower, upper = joint_bounds(q, self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
+        reach = dampers.pair_reach[dampers.active_pairs]
+        x, outcome = damper_projection(qdot, rows, limits, reach, lower, upper, _DAMPER_SLACK)
+        if outcome == UNCHANGED:
             return self._look_ahead(q, qdot, approach)
+        if outcome == PROJECTED:
+            return self._look_ahead(q, x)
+        # a projection the closed form cannot certify: the same loop with daqp where needed
+        rows, limits = dampers.rows(data, pairs, needed)
         command, chosen = qdot, pairs.tolist()
         while True:  # the projection onto the rows it might violate, until it violates no other
             qdot = self._projected(q, command, data, rows, limits)
