@@ -109,21 +109,34 @@ def near_pairs(
 
 @kernel
 def damper_rows(
-    witness: np.ndarray, jacobian: np.ndarray, masks: np.ndarray, pairs: np.ndarray, two: bool
+    normals: np.ndarray,
+    points: np.ndarray,
+    jacobian: np.ndarray,
+    masks: np.ndarray,
+    pairs: np.ndarray,
+    static_second: np.ndarray,
 ) -> np.ndarray:
-    """``G`` (pairs, nv) [m/rad]: per pair ``[n, p₁ × n] J ⊙ m₁`` (minus the same of point 2
-    when ``two``). ``witness`` (pairs or 2·pairs, 6) the rows ``[n, p × n]`` of the witness
-    points (point 1, point 2 of each pair when ``two``), ``jacobian`` (6, nv) the joints'
-    Jacobians ``[v at the origin; ω]`` in the world frame side by side, ``masks`` (all pairs,
-    2, nv) the supports of each pair's shapes."""
+    """``G`` (pairs, nv) [m/rad]: per pair ``[n, p₁ × n] J ⊙ m₁ − [n, p₂ × n] J ⊙ m₂`` (the
+    second term only where shape 2 moves with some joint, ``static_second`` False).
+    ``normals`` (pairs, 3) the unit normals n from shape 1 to shape 2, ``points`` (2·pairs, 3)
+    the witness points [m] p₁, p₂ of each pair, ``jacobian`` (6, nv) the joints' Jacobians
+    ``[v at the origin; ω]`` in the world frame side by side, ``masks`` (all pairs, 2, nv) the
+    supports of each pair's shapes."""
     count = pairs.shape[0]
     nv = jacobian.shape[1]
     out = np.zeros((count, nv))
-    points = 2 if two else 1
+    w = np.empty(6)
     for row in range(count):
         pair = pairs[row]
-        for point in range(points):
-            w = witness[points * row + point]
+        nx, ny, nz = normals[row, 0], normals[row, 1], normals[row, 2]
+        for point in range(1 if static_second[pair] else 2):
+            px, py, pz = (
+                points[2 * row + point, 0],
+                points[2 * row + point, 1],
+                points[2 * row + point, 2],
+            )
+            w[0], w[1], w[2] = nx, ny, nz
+            w[3], w[4], w[5] = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
             sign = 1.0 if point == 0 else -1.0
             for j in range(nv):
                 if masks[pair, point, j] != 0.0:

@@ -93,7 +93,9 @@ class CollisionDampers:
         self._active_count = 0
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
-        self._witness = np.zeros((2 * self.size, 6))  # rows()'s buffer
+        self._static_list = self._static_second.tolist()
+        self._normals = np.zeros((self.size, 3))  # rows()'s buffers
+        self._points = np.zeros((2 * self.size, 3))
         self._trial_data = model.createData()  # the look-ahead of safe_fraction
         self._trial_geometry = pin.GeometryData(collisions.geometry)
 
@@ -214,33 +216,17 @@ class CollisionDampers:
             limits = self.limits(pairs)
         if not pairs.shape[0]:
             return self._no_rows, limits
-        count = pairs.shape[0]
-        results = self._results
-        if self._static_second[pairs].all():  # shape 2 of every pair is a scene object
-            witness = self._witness[:count]  # per row, [n, p × n] of witness point 1
-            for row, index in enumerate(pairs.tolist()):
-                result = results[index]
-                nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
-                px, py, pz = result.getNearestPoint1().tolist()
-                witness[row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
-            return damper_rows(witness, data.J, self._masks, pairs, False), limits
-        witness = self._witness[: 2 * count]  # per row, [n, p × n] of point 1, then of point 2
+        results, static = self._results, self._static_list
+        normals, points = self._normals, self._points  # per row: n; p₁, p₂ (coal's witnesses)
         for row, index in enumerate(pairs.tolist()):
             result = results[index]
-            nx, ny, nz = result.normal.tolist()  # n: from shape 1 to shape 2
-            px, py, pz = result.getNearestPoint1().tolist()
-            witness[2 * row] = (nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx)
-            px, py, pz = result.getNearestPoint2().tolist()
-            witness[2 * row + 1] = (
-                nx,
-                ny,
-                nz,
-                py * nz - pz * ny,
-                pz * nx - px * nz,
-                px * ny - py * nx,
-            )
+            normals[row] = result.normal  # n: from shape 1 to shape 2
+            points[2 * row] = result.getNearestPoint1()
+            if not static[index]:  # a scene object's witness point moves with no joint
+                points[2 * row + 1] = result.getNearestPoint2()
         # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        return damper_rows(witness, data.J, self._masks, pairs, True), limits
+        rows = damper_rows(normals, points, data.J, self._masks, pairs, self._static_second)
+        return rows, limits
 
 
 def _support_masks(model: pin.Model) -> np.ndarray:
