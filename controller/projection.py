@@ -11,6 +11,7 @@ import numpy as np
 
 from .damper_kernel import approach_bounds
 from .jit import kernel
+from .qp_kernel import joint_bounds
 
 #: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
 KKT_TOLERANCE = 1e-12
@@ -61,19 +62,23 @@ def damper_projection(
     qdot: np.ndarray,
     G: np.ndarray,
     h: np.ndarray,
-    reach: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
+    pair_reach: np.ndarray,
+    active: np.ndarray,
+    q: np.ndarray,
+    limits: tuple[np.ndarray, np.ndarray, np.ndarray, float],
     slack: float,
 ) -> tuple[np.ndarray, int]:
     """The DLS command made to satisfy the dampers ``G q̇ <= h`` [m/s] of the active pairs
-    (rows (a, nv); ``reach`` their R_p (a, nv) [m]) and the bounds, as
-    :meth:`.SafeCommand.filter` does it: ``qdot`` unchanged if it satisfies the rows it might
-    violate (``R_p |q̇| > h_p``, :func:`.damper_kernel.approach_bounds`) within ``slack``; else
-    projected onto
-    them (:func:`closed_projection`), and onto every further row the projection might
-    violate, until it might violate no other. ``(x, outcome)``: ``UNCERTIFIED`` where a
+    (rows (a, nv) of the ``active`` pairs, whose R_p are those rows of ``pair_reach`` [m]) and
+    the joint bounds at ``q`` [rad] (:func:`.qp_kernel.joint_bounds` of ``limits`` = (q_lo,
+    q_hi, v_max, 1/dt)), as :meth:`.SafeCommand.filter` does it: ``qdot`` unchanged if it
+    satisfies the rows it might violate (``R_p |q̇| > h_p``,
+    :func:`.damper_kernel.approach_bounds`) within ``slack``; else projected onto them
+    (:func:`closed_projection`), and onto every further row the projection might violate,
+    until it might violate no other. ``(x, outcome)``: ``UNCERTIFIED`` where a
     projection is not certified (daqp must solve it; x is then meaningless)."""
+    reach = pair_reach[active]
+    lower, upper = joint_bounds(q, limits[0], limits[1], limits[2], limits[3])
     chosen = approach_bounds(reach, qdot) > h
     index = np.flatnonzero(chosen)
     if ((G[index] @ qdot) <= h[index] + slack).all():

@@ -64,6 +64,8 @@ class SafeCommand:
         self._v_max = robot.velocity_limit
         self._inverse_dt = 1.0 / dt
         self._dt = dt
+        #: the joint bounds' terms (q_lo, q_hi [rad], v_max [rad/s], 1/dt [1/s])
+        self._limits = (self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
         self.dampers: CollisionDampers | None = None
         if parameters is not None and robot.geometry.ngeoms:
             model = CollisionModel(robot, scene, parameters, contacts, compliant)
@@ -119,9 +121,10 @@ class SafeCommand:
             return self._look_ahead(q, qdot, approach)
         # every active pair's row (a handful), then the projection loop below compiled
         rows, limits = dampers.rows(data)
-        lower, upper = joint_bounds(q, self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
-        reach = dampers.pair_reach[dampers.active_pairs]
-        x, outcome = damper_projection(qdot, rows, limits, reach, lower, upper, _DAMPER_SLACK)
+        x, outcome = damper_projection(
+            qdot, rows, limits, dampers.pair_reach, dampers.active_pairs, q, self._limits,
+            _DAMPER_SLACK,
+        )  # fmt: skip
         if outcome == UNCHANGED:
             return self._look_ahead(q, qdot, approach)
         if outcome == PROJECTED:
