@@ -21,6 +21,26 @@ from .single_level import single_level
 
 
 @kernel
+def limit_velocity(
+    q: np.ndarray, q_lower: np.ndarray, q_upper: np.ndarray, distance: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, bool]:
+    """Eq. 4 at ``q`` [rad] (:func:`.joint_limits.joint_limit_term` per joint, activation
+    ``distance`` d [rad], ``scale`` h/d² [1/(rad s)]) [rad/s], and whether some joint is inside
+    its band (else the velocity is 0 and not computed)."""
+    nq = q.shape[0]
+    secondary = np.zeros(nq)
+    in_band = False
+    for j in range(nq):
+        value = q[j]
+        if value < q_lower[j] + distance[j] or value > q_upper[j] - distance[j]:
+            in_band = True
+    if in_band:
+        for j in range(nq):
+            secondary[j] = joint_limit_term(q[j], q_lower[j], q_upper[j], distance[j], scale[j])
+    return secondary, in_band
+
+
+@kernel
 def dls_command(
     rows: np.ndarray,
     target: np.ndarray,
@@ -37,17 +57,24 @@ def dls_command(
     targets ``b = W ẏ`` (m,): Eq. 4 (activation ``distance`` d [rad], ``scale`` h/d²
     [1/(rad s)] per joint) in the null space, then within 1/``inverse_v_max`` [rad/s] and such
     that ``q + q̇ / inverse_dt`` stays within [``q_lower``, ``q_upper``]."""
-    nq = q.shape[0]
-    secondary = np.zeros(nq)
-    in_band = False
-    for j in range(nq):
-        value = q[j]
-        if value < q_lower[j] + distance[j] or value > q_upper[j] - distance[j]:
-            in_band = True
-    if in_band:
-        for j in range(nq):
-            secondary[j] = joint_limit_term(q[j], q_lower[j], q_upper[j], distance[j], scale[j])
+    secondary, in_band = limit_velocity(q, q_lower, q_upper, distance, scale)
     qdot = single_level(rows, target, damping, secondary, in_band)
+    return limited(q, qdot, q_lower, q_upper, inverse_v_max, inverse_dt)
+
+
+@kernel
+def limited(
+    q: np.ndarray,
+    qdot: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    inverse_v_max: np.ndarray,
+    inverse_dt: float,
+) -> np.ndarray:
+    """``qdot`` [rad/s] scaled as a whole to the velocity limits 1/``inverse_v_max``, then
+    clipped per joint so that ``q + q̇ / inverse_dt`` stays within [``q_lower``, ``q_upper``]
+    [rad] (in place; returned)."""
+    nq = q.shape[0]
     ratio = 0.0
     for j in range(nq):
         ratio = max(ratio, abs(qdot[j]) * inverse_v_max[j])

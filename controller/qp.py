@@ -24,6 +24,7 @@ on these 7-variable problems (about 30 µs against 12 µs on the benchmark machi
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -67,18 +68,20 @@ def _solve(
     when daqp finds no (finite) solution."""
     n = cost.shape[0]
     sense = np.zeros(upper.shape[0], dtype=np.intc)
+    contiguous = np.ascontiguousarray
     try:
         x, _, exitflag, _ = daqp.solve(
-            np.ascontiguousarray(hessian),
-            np.ascontiguousarray(cost),
-            np.ascontiguousarray(rows if rows.size else np.zeros((0, n))),
-            np.ascontiguousarray(upper),
-            np.ascontiguousarray(lower),
+            contiguous(hessian),
+            contiguous(cost),
+            contiguous(rows) if rows.size else np.zeros((0, n)),
+            contiguous(upper),
+            contiguous(lower),
             sense,
         )
     except (ValueError, ArithmeticError):  # pragma: no cover - daqp's own input checks
         return None
-    if exitflag <= 0 or not np.isfinite(x).all():
+    # x·x is finite only if every entry is (NaN and ±inf propagate; an overflow is refused too)
+    if exitflag <= 0 or not math.isfinite(x.dot(x)):
         return None
     return x
 

@@ -134,32 +134,17 @@ def spring_pairs(step: ConstraintSet, scene: Scene) -> tuple[tuple[str, str], ..
 
 
 class LimitTerms:
-    """Per joint, as floats, what the Eq. 4 fast path and the position clamp need.
+    """What the Eq. 4 fast path and the position clamp need, checked once per step.
 
-    ``bands``: the ends ``(q_lo + d, q_hi − d)`` of the Eq. 4 bands; ``terms``: per joint
-    ``(q_lo, q_hi, d, h/d², lowest, highest)`` with ``lowest``/``highest`` the positions within
-    one full-speed cycle of a limit (only there can the position clamp act);
-    ``clamp_always``: one full-speed cycle is longer than d, so the clamp can act anywhere.
+    ``avoidance``: Eq. 4's limits and parameters (its ``activation_distance`` d [rad] and
+    ``scale`` h/d² per joint); ``clamp_always``: one full-speed cycle is longer than d, so the
+    position clamp can act on a joint outside its Eq. 4 band too.
     """
 
     def __init__(self, robot: RobotModel, options: ExecutionOptions) -> None:
         lower, upper = robot.q_lower, robot.q_upper
-        avoidance = JointLimitAvoidance(
+        self.avoidance = JointLimitAvoidance(
             lower, upper, options.joint_limit_distance, options.joint_limit_velocity
         )
-        self.avoidance = avoidance
-        d = avoidance.activation_distance
-        self.bands = tuple(zip((lower + d).tolist(), (upper - d).tolist(), strict=True))
         reach = robot.velocity_limit * options.dt * (1.0 + 1e-6)
-        self.terms = tuple(
-            zip(
-                lower.tolist(),
-                upper.tolist(),
-                d.tolist(),
-                avoidance.scale.tolist(),
-                (lower + reach).tolist(),
-                (upper - reach).tolist(),
-                strict=True,
-            )
-        )
         self.clamp_always = not bool((options.joint_limit_distance >= reach).all())
