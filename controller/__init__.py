@@ -34,6 +34,7 @@ _EXPORTS = {
     "ExecutionOptions": "options",
     "DamperParameters": "parameters",
     "StepController": "step_controller",
+    "warm_up": "warm",
     "execute": "run",
     "execute_step": "run",
     "start_configuration": "run",
@@ -85,6 +86,7 @@ __all__ = [
     "scene_from_dict",
     "scene_from_text",
     "start_configuration",
+    "warm_up",
 ]
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -115,6 +117,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .scene import ContactSurface, Pose, Scene, SceneObject, Shape
     from .scene_file import bundled_scene_path, load_scene, scene_from_dict, scene_from_text
     from .step_controller import StepController
+    from .warm import warm_up
 
 
 def __getattr__(name: str) -> Any:

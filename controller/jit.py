@@ -5,8 +5,8 @@ Every per-cycle kernel of the controller is a plain Python function decorated wi
 ``cache=True`` keeps the machine code in the module's ``__pycache__``, or in
 ``NUMBA_CACHE_DIR`` where that is set, so that later processes load it in milliseconds).
 The reference path and the fast path call the same compiled kernels (one copy of every
-equation). :func:`warm_up` compiles (or loads) them all once, e.g. when a service starts, so
-that no control cycle pays for the compiler.
+equation). :func:`~.warm.warm_up` compiles (or loads) them all once, e.g. when a service
+starts, so that no control cycle pays for the compiler.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numba
 
-#: The kernels compiled so far by :func:`kernel`, with an example call each for :func:`warm_up`.
+#: Every kernel made by :func:`kernel`.
 _KERNELS: list[Callable] = []
 
 
@@ -27,6 +27,6 @@ def kernel(function: Callable) -> Callable:
     return compiled
 
 
-def compiled_count() -> int:
-    """How many kernels have been compiled or loaded for at least one signature."""
-    return sum(1 for k in _KERNELS if k.signatures)
+def signature_count() -> int:
+    """How many (kernel, argument types) pairs have been compiled or loaded so far."""
+    return sum(len(k.signatures) for k in _KERNELS)

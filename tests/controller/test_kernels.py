@@ -88,3 +88,21 @@ def test_needed_pairs_are_the_active_ones_the_approach_bound_might_violate():
     pairs, limits = needed_pairs(active, approach, distances, safety, gain_per_span)
     assert pairs.tolist() == [2]
     np.testing.assert_allclose(limits, [0.2])
+
+
+def test_after_warm_up_a_step_compiles_nothing(make_pancake_steps, robot, scene):
+    """warm_up compiles (or loads) every kernel a cycle of either mode calls: a new step's
+    cycles then add no compiled signature (no control cycle waits for the compiler)."""
+    from symbolink.controller import ExecutionOptions, StepController, warm_up
+    from symbolink.controller.jit import signature_count
+
+    warm_up()
+    before = signature_count()
+    rng = np.random.default_rng(5)
+    for step in make_pancake_steps():
+        for mode in ("dls", "qp"):
+            controller = StepController(step, robot, scene, ExecutionOptions(mode=mode))
+            for _ in range(15):
+                q = rng.uniform(robot.q_lower, robot.q_upper)
+                controller.command(q)
+    assert signature_count() == before
