@@ -1,6 +1,6 @@
-"""The numerics the damped least-squares solvers share: the damping floor, the null-space
-projector's taper, and unchecked LAPACK calls (see :mod:`.solver`, "Null-space projectors" and
-"Damping floor", for what they mean)."""
+"""The numerics the damped least-squares solvers share: the damping floor and the null-space
+projector's taper (see :mod:`.solver`, "Null-space projectors" and "Damping floor", for what
+they mean)."""
 
 from __future__ import annotations
 
@@ -21,34 +21,6 @@ EXACT_CUT = 1e-6
 RELATIVE_DAMPING = 1e-6
 RELATIVE_TAPER = 1e-7
 RELATIVE_DAMPING_SQ = RELATIVE_DAMPING * RELATIVE_DAMPING
-
-try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
-    from numpy.linalg import _umath_linalg
-
-    _SOLVE = _umath_linalg.solve1
-    _EIGH = _umath_linalg.eigh_lo
-except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
-    _SOLVE = _EIGH = None
-
-
-def spd_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """``matrix⁻¹ vector`` for a symmetric positive definite float64 ``matrix`` (n, n), unchecked.
-
-    The same LAPACK routine as :func:`numpy.linalg.solve`, called directly when available.
-    """
-    if _SOLVE is None:  # pragma: no cover
-        return np.linalg.solve(matrix, vector)
-    return _SOLVE(matrix, vector, signature="dd->d")
-
-
-def symmetric_eigh(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ascending eigenvalues and eigenvectors (columns) of a symmetric float64 ``matrix``.
-
-    :func:`numpy.linalg.eigh` (lower triangle), called directly when available; unchecked.
-    """
-    if _EIGH is None:  # pragma: no cover
-        return np.linalg.eigh(matrix)
-    return _EIGH(matrix, signature="d->dd")
 
 
 def effective_damping(damping: float, squared_norm: float, relative: float) -> float:
