@@ -26,7 +26,9 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
+from .projection import PROJECTED, UNCHANGED, damper_projection
 from .qp import HardConstraints, project, project_fast, solve_lexicographic
+from .qp_kernel import joint_bounds
 from .robot_model import RobotModel
 from .scene import Scene
 
@@ -62,6 +64,8 @@ class SafeCommand:
         self._v_max = robot.velocity_limit
         self._inverse_dt = 1.0 / dt
         self._dt = dt
+        #: the joint bounds' terms (q_lo, q_hi [rad], v_max [rad/s], 1/dt [1/s])
+        self._limits = (self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
         self.dampers: CollisionDampers | None = None
         if parameters is not None and robot.geometry.ngeoms:
             model = CollisionModel(robot, scene, parameters, contacts, compliant)
@@ -85,8 +89,7 @@ class SafeCommand:
     ) -> HardConstraints:
         """Bounds at ``q`` and the dampers of the pairs within their activation distance
         (``rows``: those dampers' ``(G, h)`` if the caller has them)."""
-        lower = np.maximum(-self._v_max, (self._q_lower - q) * self._inverse_dt)
-        upper = np.minimum(self._v_max, (self._q_upper - q) * self._inverse_dt)
+        lower, upper = joint_bounds(q, self._q_lower, self._q_upper, self._v_max, self._inverse_dt)
         if rows is None:
             rows = self._no_rows
             dampers = self.dampers
@@ -95,7 +98,7 @@ class SafeCommand:
                     dampers.measure(data, q)
                 if dampers.active:
                     rows = dampers.rows(data)
-        return HardConstraints(np.minimum(lower, 0.0), np.maximum(upper, 0.0), *rows)
+        return HardConstraints(lower, upper, *rows)
 
     def filter(self, q: np.ndarray, qdot: np.ndarray, data: pin.Data) -> np.ndarray:
         """The DLS command ``qdot`` [rad/s] (already within the bounds) made to satisfy the
@@ -113,12 +116,21 @@ class SafeCommand:
                 qdot = self._projected(q, qdot, data, rows, limits)
             return self._look_ahead(q, qdot)
         approach = dampers.approach_bound(qdot)
-        pairs, limits = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
+        pairs, needed = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
         if not pairs.size:
             return self._look_ahead(q, qdot, approach)
-        rows, limits = dampers.rows(data, pairs, limits)
-        if (rows @ qdot <= limits + _DAMPER_SLACK).all():
+        # every active pair's row (a handful), then the projection loop below compiled
+        rows, limits = dampers.rows(data)
+        x, outcome = damper_projection(
+            qdot, rows, limits, dampers.pair_reach, dampers.active_pairs, q, self._limits,
+            _DAMPER_SLACK,
+        )  # fmt: skip
+        if outcome == UNCHANGED:
             return self._look_ahead(q, qdot, approach)
+        if outcome == PROJECTED:
+            return self._look_ahead(q, x)
+        # a projection the closed form cannot certify: the same loop with daqp where needed
+        rows, limits = dampers.rows(data, pairs, needed)
         command, chosen = qdot, pairs.tolist()
         while True:  # the projection onto the rows it might violate, until it violates no other
             qdot = self._projected(q, command, data, rows, limits)

@@ -1,12 +1,14 @@
-"""The numerics the damped least-squares solvers share: the damping floor, the null-space
-projector's taper, and unchecked LAPACK calls (see :mod:`.solver`, "Null-space projectors" and
-"Damping floor", for what they mean)."""
+"""The numerics the damped least-squares solvers share: the damping floor and the null-space
+projector's taper (see :mod:`.solver`, "Null-space projectors" and "Damping floor", for what
+they mean)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from .jit import kernel
 
 #: Ratio of the singular value above which a direction is blocked exactly to the damping.
 BLOCK_RATIO = 10.0
@@ -20,34 +22,6 @@ RELATIVE_DAMPING = 1e-6
 RELATIVE_TAPER = 1e-7
 RELATIVE_DAMPING_SQ = RELATIVE_DAMPING * RELATIVE_DAMPING
 
-try:  # numpy's LAPACK gufuncs, without the public wrappers' per-call checks (~3-5 µs each)
-    from numpy.linalg import _umath_linalg
-
-    _SOLVE = _umath_linalg.solve1
-    _EIGH = _umath_linalg.eigh_lo
-except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
-    _SOLVE = _EIGH = None
-
-
-def spd_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-    """``matrix⁻¹ vector`` for a symmetric positive definite float64 ``matrix`` (n, n), unchecked.
-
-    The same LAPACK routine as :func:`numpy.linalg.solve`, called directly when available.
-    """
-    if _SOLVE is None:  # pragma: no cover
-        return np.linalg.solve(matrix, vector)
-    return _SOLVE(matrix, vector, signature="dd->d")
-
-
-def symmetric_eigh(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ascending eigenvalues and eigenvectors (columns) of a symmetric float64 ``matrix``.
-
-    :func:`numpy.linalg.eigh` (lower triangle), called directly when available; unchecked.
-    """
-    if _EIGH is None:  # pragma: no cover
-        return np.linalg.eigh(matrix)
-    return _EIGH(matrix, signature="d->dd")
-
 
 def effective_damping(damping: float, squared_norm: float, relative: float) -> float:
     """``max(λ, relative · ‖A‖_F)`` from ``λ`` and ``‖A‖_F²`` (the trace of either Gram matrix
@@ -56,10 +30,21 @@ def effective_damping(damping: float, squared_norm: float, relative: float) -> f
     return math.sqrt(floor_sq) if floor_sq > damping * damping else damping
 
 
+@kernel
 def keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
-    """Per eigen-direction of a Gram matrix, how much of it the null space keeps (0 … 1)."""
-    sigma = np.sqrt(np.maximum(eigenvalues, 0.0))
+    """Per eigen-direction of a Gram matrix (``eigenvalues`` ascending, σ² [row unit²]), how
+    much of it the null space keeps (0 … 1): 1 for σ <= λ, 0 for σ >= ``BLOCK_RATIO`` λ, a
+    cubic step between; with λ = 0, 1 exactly where σ <= ``EXACT_CUT`` · max(1, σ_max)."""
+    n = eigenvalues.shape[0]
+    out = np.empty(n)
     if damping > 0:
-        t = np.minimum(np.maximum((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0), 1)
-        return t * t * (3.0 - 2.0 * t)
-    return (sigma <= EXACT_CUT * max(1.0, float(sigma[-1]))).astype(float)
+        for i in range(n):
+            sigma = math.sqrt(max(eigenvalues[i], 0.0))
+            t = min(max((BLOCK_RATIO * damping - sigma) / _TAPER_WIDTH / damping, 0.0), 1.0)
+            out[i] = t * t * (3.0 - 2.0 * t)
+        return out
+    top = math.sqrt(max(eigenvalues[n - 1], 0.0)) if n else 0.0
+    cut = EXACT_CUT * max(1.0, top)
+    for i in range(n):
+        out[i] = 1.0 if math.sqrt(max(eigenvalues[i], 0.0)) <= cut else 0.0
+    return out
