@@ -17,6 +17,8 @@ STUDIO_SOURCES := $(wildcard studio/src/*.js studio/src/examples/*) studio/index
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -e '.[dev,cluster]'
+	# compile the control cycle's numba kernels into their on-disk cache (15-30 s, once)
+	$(BIN)/python -c "from symbolink.controller import warm_up; warm_up()"
 	touch $(STAMP)
 
 studio/node_modules/.package-lock.json: studio/package-lock.json

@@ -47,7 +47,8 @@ RUN --mount=type=bind,from=build,source=/wheels,target=/wheels \
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
-    SYMBOLINK_CACHE_DIR=/home/symbolink/.cache/symbolink
+    SYMBOLINK_CACHE_DIR=/home/symbolink/.cache/symbolink \
+    NUMBA_CACHE_DIR=/home/symbolink/.cache/numba
 
 # Numeric, so that Kubernetes' runAsNonRoot can verify it.
 USER 10001:10001
@@ -56,6 +57,9 @@ WORKDIR /home/symbolink
 # Reason on the bundled ontology once at build time (into $SYMBOLINK_CACHE_DIR): replicas start
 # from the compiled snapshot in about a second.
 RUN python -c "from symbolink.kb import load_knowledge; print(load_knowledge().digest)"
+# Compile the control cycle's numba kernels once (into $NUMBA_CACHE_DIR; 15-30 s): execution
+# workers then load them in well under a second.
+RUN python -c "from symbolink.controller import warm_up; warm_up()"
 
 EXPOSE 8000
 

@@ -161,6 +161,11 @@ class Runtime:
             return self._scene
 
     def preload(self) -> None:
-        """Load the bundled robot and scene now."""
+        """Load the bundled robot and scene now, and compile (or load from numba's disk cache)
+        the control cycle's kernels, so that no job's wall time pays for the compiler
+        (``controller.warm_up``: about 0.4 s from the cache, 15-30 s on a cold one)."""
+        from symbolink.controller import warm_up
+
         self.robot(None)
         self.scene(None)
+        warm_up()
