@@ -94,12 +94,13 @@ figures: $(STAMP)
 	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --no-collisions \
 		--physics-plot docs/figures/physics_physical_plan_replay.png \
 		--json docs/results/physics_physical_plan_seed0_no_collisions.json
-	# seed 1 of the physical plan, and the scripted lever flip (docs/evaluation.md, "Physics")
+	# seed 1 of the physical plan, the scripted lever flip and rake-and-lever (docs/evaluation.md, "Physics")
 	$(PHYSICS_RUN) --seed 1 --plan examples/pancake_physical.plan \
 		--json docs/results/physics_physical_plan_seed1.json
 	$(PHYSICS_RUN) --seed 1 --plan examples/pancake_physical.plan --no-collisions \
 		--json docs/results/physics_physical_plan_seed1_no_collisions.json
 	$(BIN)/python scripts/physics_slow_flips.py --figure docs/figures/physics_lever_flip.png
+	$(BIN)/python scripts/physics_rake_lever.py --figure docs/figures/physics_rake_lever.png
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

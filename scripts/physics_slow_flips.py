@@ -150,21 +150,27 @@ def _grid(scene) -> None:
             print(f"lift {lift} m, angle {angle} rad: " + ", ".join(cells), flush=True)
 
 
-def _lever_figure(scene, path: str) -> None:
-    """The default lever flip frame by frame (docs/figures/physics_lever_flip.png)."""
+def draw_motion(scene, path: str, motion, title: str) -> None:
+    """Draw ``motion(frames)`` (a scripted motion that fills ``frames`` and returns
+    :func:`simulate`'s triple with an "end" position) frame by frame to ``path``."""
     from pathlib import Path
 
     from symbolink.evaluation.physics import PhysicsResult
     from symbolink.evaluation.physics_figure import physics_frames_figure
 
     frames: list = []
-    normal_z, on_oven, seen = lever(scene, frames=frames)
+    normal_z, on_oven, seen = motion(frames)
     result = PhysicsResult(normal_z < 0 and on_oven, normal_z, tuple(seen["end"]), on_oven)
+    physics_frames_figure(Path(path), replace(result, frames=tuple(frames)), scene, title)
+
+
+def _lever_figure(scene, path: str) -> None:
+    """The default lever flip frame by frame (docs/figures/physics_lever_flip.png)."""
     title = (
         "scripted lever flip: blade 3.5 cm under the near rim, turned tip down 110 deg in 2 s "
         "about the far rim; the pancake stands up, falls over the rim and off the oven"
     )
-    physics_frames_figure(Path(path), replace(result, frames=tuple(frames)), scene, title)
+    draw_motion(scene, path, lambda frames: lever(scene, frames=frames), title)
 
 
 def main() -> None:

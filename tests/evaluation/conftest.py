@@ -45,3 +45,25 @@ def low_oven_approach(pancake_translation, robot):
         return mounted, scene, pancake_translation.steps[0], q0
 
     return make
+
+
+@pytest.fixture(scope="session")
+def physics_script():
+    """Load ``scripts/<name>.py`` (the physics scripts import each other from scripts/)."""
+    import importlib.util
+    import sys
+
+    scripts = ROOT / "scripts"
+
+    def load(name: str):
+        sys.path.insert(0, str(scripts))
+        try:
+            spec = importlib.util.spec_from_file_location(name, scripts / f"{name}.py")
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module  # a dataclass looks its module up
+            spec.loader.exec_module(module)
+        finally:
+            sys.path.remove(str(scripts))
+        return module
+
+    return load

@@ -3,29 +3,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from symbolink.evaluation.scenes import choose_scene, load_choice
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
-
 
 @pytest.fixture(scope="module")
-def flips():
-    sys.path.insert(0, str(SCRIPTS))  # it imports physics_motions beside it
-    try:
-        spec = importlib.util.spec_from_file_location(
-            "physics_slow_flips", SCRIPTS / "physics_slow_flips.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    finally:
-        sys.path.remove(str(SCRIPTS))
-    return module
+def flips(physics_script):
+    return physics_script("physics_slow_flips")
 
 
 @pytest.fixture(scope="module")
