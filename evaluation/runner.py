@@ -61,9 +61,13 @@ def _check_plan(translation: Translation, reference: str) -> tuple[str, Linkage]
     incompatible = [s.name for s in translation.steps if not s.compatible]
     if incompatible:
         raise EvaluationError(f"the plan's steps {incompatible} are incompatible")
-    tools = {c.tool for s in translation.steps for c in s.chains}
-    if len(tools) != 1:
-        raise EvaluationError(f"the evaluation needs one tool in every step, got {sorted(tools)}")
+    # the pose-based baseline pins the pose of the tool the plan relates to the reference
+    # (a plan may move other frames of that tool, e.g. its grip, relative to other objects)
+    tools = {c.tool for s in translation.steps for c in s.chains if c.object == reference}
+    if len(tools) > 1:
+        raise EvaluationError(
+            f"the evaluation needs one tool related to {reference!r}, got {sorted(tools)}"
+        )
     linkages = {c.linkage for s in translation.steps for c in s.chains if c.object == reference}
     if len(linkages) != 1:
         raise EvaluationError(

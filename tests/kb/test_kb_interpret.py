@@ -258,11 +258,12 @@ def test_non_action_designator_is_ignored(kb):
 
 
 def test_missing_part_is_ignored_listing_the_parts(kb):
-    handle = an("object-part", prop("part-of", "spatula"), prop("type", "handle"))
-    design = an("action", prop("type", "flip"), prop("object", handle))
+    tip = an("object-part", prop("part-of", "spatula"), prop("type", "tip"))
+    design = an("action", prop("type", "flip"), prop("object", tip))
     result = ignored(interpret(NamedInstruction(design), kb))
-    assert "'spatula' has no part of type 'handle'" in result.reason
+    assert "'spatula' has no part of type 'tip'" in result.reason
     assert "'blade' (spatula.blade)" in result.reason
+    assert "'handle' (spatula.grip)" in result.reason
 
 
 def test_ambiguous_object_type_is_ignored(kb):

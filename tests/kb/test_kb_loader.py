@@ -261,7 +261,7 @@ def test_warm_start_does_not_import_owlready2(owl_copy, seeded):
         [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=False
     )
     assert result.returncode == 0, result.stderr
-    assert int(result.stdout) == 14
+    assert int(result.stdout) == 30
 
 
 def test_unknown_lookups_list_the_known_names(kb):

@@ -158,7 +158,8 @@ def test_default_second_object_is_inferred_for_one_object_actions(kb):
 
 
 def test_part_of_is_inferred_from_has_part(kb):
-    assert kb.object("spatula").parts == {"blade": "spatula.blade"}
+    assert kb.object("spatula").parts == {"blade": "spatula.blade", "handle": "spatula.grip"}
+    assert kb.object("spatula.grip").part_of == "spatula"
     assert kb.object("spatula.blade").part_of == "spatula"
     assert "Blade" in kb.object("spatula.blade").classes
 
@@ -262,8 +263,8 @@ def test_snapshot_is_immutable(kb):
 
 def test_stats_count_the_knowledge(kb):
     stats = kb.stats()
-    assert stats["actions"] == 14
+    assert stats["actions"] == 30
     assert stats["phrases"] == len(kb.phrases) >= 30
-    assert stats["rules"] == 28
+    assert stats["rules"] == 63
     assert stats["objects"] == len(kb.objects) >= 10
     assert stats["force_actions"] == 1
