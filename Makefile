@@ -101,12 +101,12 @@ figures: $(STAMP)
 		--json docs/results/physics_physical_plan_seed1_no_collisions.json
 	$(BIN)/python scripts/physics_slow_flips.py --figure docs/figures/physics_lever_flip.png
 	$(BIN)/python scripts/physics_rake_lever.py --figure docs/figures/physics_rake_lever.png
-	# the rake-and-lever plan through the controller (collision avoidance on), seeds 0 and 1
+	# the rake-and-lever plan through the controller (collision avoidance on), seeds 0 to 3
 	$(PHYSICS_RUN) --plan examples/pancake_lever.plan \
 		--physics-plot docs/figures/physics_lever_plan_replay.png \
 		--json docs/results/physics_lever_plan_seed0.json
-	$(PHYSICS_RUN) --seed 1 --plan examples/pancake_lever.plan \
-		--json docs/results/physics_lever_plan_seed1.json
+	for s in 1 2 3; do $(PHYSICS_RUN) --seed $$s --plan examples/pancake_lever.plan \
+		--json docs/results/physics_lever_plan_seed$$s.json || exit 1; done
 	$(BIN)/symbolink instances --step approach --n 40 --plot docs/figures/fig5_approach_instances.png
 	$(BIN)/symbolink instances --step lift --without co --n 40 --plot docs/figures/fig6_lift_instances.png
 	$(BIN)/symbolink run --plot docs/figures/pancake_run.png > docs/results/pancake_run.txt

@@ -166,7 +166,7 @@ def test_unknown_action_is_ignored_with_close_matches(tmp_path, capsys):
 def test_unknown_action_without_close_matches_lists_the_known_ones(tmp_path, capsys):
     reason = ignored_reason(capsys, tmp_path, "('dance', 'spatula')\n")
     assert "unknown action 'dance'" in reason and "did you mean" not in reason
-    assert "'lift'" in reason and "'move under'" in reason
+    assert "'aim at'" in reason and "'lift'" in reason and "more)" in reason
 
 
 def test_unknown_action_is_shown_in_the_table_too(tmp_path, capsys):

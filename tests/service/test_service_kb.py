@@ -46,7 +46,7 @@ def test_every_synonym_names_a_listed_action(client):
 def test_objects_have_sizes_linkage_and_parts(client):
     objects = {o["name"]: o for o in client.get("/v1/kb/objects").json()}
     spatula = objects["spatula"]
-    assert spatula["parts"] == {"blade": "spatula.blade"}
+    assert spatula["parts"] == {"blade": "spatula.blade", "handle": "spatula.grip"}
     assert objects["spatula.blade"]["part_of"] == "spatula"
     assert objects["pancake"]["linkage"] == "cylindrical"  # round: a symmetry axis
     assert objects["pancake"]["sizes"]["radius"] > 0
