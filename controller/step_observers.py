@@ -17,6 +17,9 @@ from .robot_model import RobotModel
 from .scene import Pose, Scene
 from .step_controller import StepController
 
+#: [cycles] the longest sampling period (more than any step runs: steps are bounded in time)
+_LONGEST_PERIOD = 2**62
+
 
 class Recorder:
     """The trajectory of a step, sampled every ``record_every`` [s] (None: not recorded)."""
@@ -25,7 +28,10 @@ class Recorder:
         self.controller = controller
         self.dt = options.dt
         self.enabled = options.record_every is not None
-        self.period = max(1, round((options.record_every or 0.0) / options.dt))
+        # [cycles]; a period longer than any step (record_every / dt may overflow to inf)
+        # samples the start and the end only
+        cycles = (options.record_every or 0.0) / options.dt
+        self.period = max(1, round(min(cycles, _LONGEST_PERIOD)))
         self.times: list[float] = []
         self.joints: list[np.ndarray] = []
         self.values: list[list[np.ndarray]] = [[] for _ in controller.chains]

@@ -246,6 +246,18 @@ def test_report_is_json_with_a_trajectory(make_pancake_steps, robot, scene):
         report.step("jump")
 
 
+@pytest.mark.parametrize("record_every", [1e308, 1e6])
+def test_a_sampling_period_longer_than_the_step_records_its_start_and_end(
+    record_every, make_pancake_steps, robot, scene
+):
+    # 1e308 / dt overflows to inf: the period is capped, not an OverflowError
+    options = ExecutionOptions(record_every=record_every)
+    report = execute(Translation(tuple(make_pancake_steps())[:1]), robot, scene, options)
+    trajectory = report.steps[0].trajectory
+    assert trajectory is not None and trajectory.times[0] == 0.0
+    assert list(trajectory.times) == [0.0, report.steps[0].time]
+
+
 def test_unbounded_range_ends_are_null_on_the_wire(make_chain, robot, scene):
     lift = make_chain(CYL, "world", {"height": (0.2, INF)})
     wire = ExecutionReportOut.wire_of(execute([ConstraintSet.build("lift", [lift])], robot, scene))
