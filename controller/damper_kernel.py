@@ -93,18 +93,32 @@ def needed_pairs(
 
 @kernel
 def near_pairs(
-    distances: np.ndarray, safety: np.ndarray, approach: np.ndarray, dt: float, tolerance: float
-) -> np.ndarray:
-    """The pairs with ``max(d − d_s, 0) + tolerance <= approach · dt`` [m]: only these can end
-    a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``."""
+    distances: np.ndarray,
+    safety: np.ndarray,
+    approach: np.ndarray,
+    dt: float,
+    tolerance: float,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    near: np.ndarray,
+    floors: np.ndarray,
+    trial: np.ndarray,
+) -> int:
+    """How many pairs have ``max(d − d_s, 0) + tolerance <= approach · dt`` [m] (only these can
+    end a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``): their indices written into
+    ``near``, those floors ``min(d, d_s) − tolerance`` [m] into ``floors`` and, when there is
+    one, the configuration one full cycle ahead ``q + dt · q̇`` [rad] into ``trial``."""
     n = distances.shape[0]
-    near = np.empty(n, dtype=np.intp)
     count = 0
     for p in range(n):
         if max(distances[p] - safety[p], 0.0) + tolerance <= approach[p] * dt:
             near[count] = p
+            floors[count] = min(distances[p], safety[p]) - tolerance
             count += 1
-    return near[:count]
+    if count:
+        for j in range(q.shape[0]):
+            trial[j] = q[j] + dt * qdot[j]
+    return count
 
 
 @kernel

@@ -96,7 +96,10 @@ class CollisionDampers:
         self._static_list = self._static_second.tolist()
         self._normals = np.zeros((self.size, 3))  # rows()'s buffers
         self._points = np.zeros((2 * self.size, 3))
-        self._trial_data = model.createData()  # the look-ahead of safe_fraction
+        self._trial_data = model.createData()  # the look-ahead of safe_fraction, its buffers
+        self._trial_q = np.zeros(model.nq)
+        self._near = np.zeros(self.size, dtype=np.intp)
+        self._floors = np.zeros(self.size)
         self._trial_geometry = pin.GeometryData(collisions.geometry)
 
     def measure(self, data: pin.Data, q: np.ndarray | None = None) -> np.ndarray:
@@ -158,22 +161,26 @@ class CollisionDampers:
         # (R |Δq|, chords included) can end below it: d − floor = max(d − d_s, 0) + 1e-6
         if approach is None:
             approach = self.approach_bound(qdot)
-        near = near_pairs(self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE)
-        if not near.size:
+        trial_q = self._trial_q
+        count = near_pairs(
+            self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE, q, qdot,
+            self._near, self._floors, trial_q,
+        )  # fmt: skip
+        if not count:
             return 1.0
-        floor = np.minimum(self.distances[near], self._safety[near]) - PENETRATION_TOLERANCE
+        pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
         model, data = self._model, self._trial_data
-        geometry, trial = self._geometry, self._trial_geometry
+        geometry, trial, compute = self._geometry, self._trial_geometry, pin.computeDistance
         alpha = 1.0
-        pairs = near.tolist()
-        for _ in range(5):
-            pin.forwardKinematics(model, data, q + (alpha * dt) * qdot)
+        for _ in range(5):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
+            pin.forwardKinematics(model, data, trial_q)
             pin.updateGeometryPlacements(model, data, geometry, trial)
-            after = [pin.computeDistance(geometry, trial, i).min_distance for i in pairs]
-            self.queries += near.size
-            if (np.array(after) >= floor).all():
+            after = [compute(geometry, trial, i).min_distance for i in pairs]
+            self.queries += count
+            if all(d >= floor for d, floor in zip(after, floors, strict=True)):
                 return alpha
             alpha *= 0.5
+            trial_q = q + (alpha * dt) * qdot
         return 0.0
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
