@@ -30,9 +30,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .batch_kernel import chain_rows, relative_jacobian
+from .batch_kernel import batch_rows, chain_rows, relative_jacobian
 from .linkages import kernel
-from .linkages.compiled import CODES, chain_terms, compiled
+from .linkages.compiled import CODES, compiled
 from .range_control import range_spec
 from .task import ChainTask
 
@@ -88,8 +88,8 @@ class ChainBatch:
         self._starts = np.array(starts, dtype=np.intp)
         self._set_axes(tasks, entries, starts)
         r = len(self._axes)
-        # the last evaluation
-        self._terms = np.zeros(0)
+        # the last evaluation (the compiled path writes into these arrays each cycle)
+        self._terms = np.zeros(self._term_count)
         self._relative_jacobian = np.zeros((6 * k, nq))
         self.weights = np.zeros(r)
         self.complete = True
@@ -187,30 +187,28 @@ class ChainBatch:
 
         ``tool_poses[s]`` the homogeneous (4, 4) pose of tool frame s ([m]); ``tool_jacobians``
         (slots, 6, nq) their ``LOCAL_WORLD_ALIGNED`` frame Jacobians, in the frame of the object
-        poses. Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and :attr:`weights`.
+        poses. Sets :attr:`rows`, :attr:`targets`, :attr:`complete` and :attr:`weights` (the
+        same arrays every cycle, overwritten).
         """
         tool_poses = np.asarray(tool_poses, dtype=float)
-        if self._compiled:
-            terms = np.empty(self._term_count)
-            chain_terms(
-                self._inverse_rows, tool_poses, self._slots, self._codes, self._starts, terms
-            )
-        else:  # a kind without a compiled branch: its kernel chain by chain
-            relative = np.matmul(self._inverse_rows, tool_poses[self._slots]).tolist()
-            values: tuple[float, ...] = ()
-            for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
-                values += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
-            terms = np.array(values)
-        self._terms = terms
-        # J_rel of every chain, then Eq. 2a/2b, A = (W L) J_rel and b = W ẏ (compiled)
         tool_jacobians = np.asarray(tool_jacobians, dtype=float)
+        if self._compiled:  # the terms, J_rel, Eq. 2a/2b, A and b in one compiled call
+            self.complete = batch_rows(
+                self._inverse_rows, tool_poses, self._slots, self._codes, self._starts,
+                self._terms, self._block, tool_jacobians, self._relative_jacobian, self._axes,
+                self._sources, self.weights, self.targets, self.rows,
+            )  # fmt: skip
+            return
+        # a kind without a compiled branch: its kernel chain by chain
+        relative = np.matmul(self._inverse_rows, tool_poses[self._slots]).tolist()
+        values: tuple[float, ...] = ()
+        for pose_terms, (r0, r1, r2) in zip(self._pose_terms, relative, strict=True):
+            values += pose_terms(r0[0], r1[0], r2[0], r2[1], r2[2], r0[3], r1[3], r2[3])
+        self._terms = np.array(values)
+        # J_rel of every chain, then Eq. 2a/2b, A = (W L) J_rel and b = W ẏ (compiled)
         relative_jacobian(self._block, tool_jacobians, self._slots, self._relative_jacobian)
-        r = self._axes.shape[0]
-        self.weights = np.empty(r)
-        self.targets = np.empty(r)
-        self.rows = np.empty((r, self.nq))
         self.complete = chain_rows(
-            terms,
+            self._terms,
             self._axes,
             self._sources,
             self._relative_jacobian,

@@ -15,6 +15,7 @@ import numpy as np
 
 from .angles import TWO_PI
 from .jit import kernel
+from .linkages.compiled import chain_terms
 from .range_control import range_terms
 
 _INV_TWO_PI = 1.0 / TWO_PI
@@ -85,3 +86,28 @@ def chain_rows(
         for col in range(nq):
             rows[axis, col] += factor * relative[row, col]
     return complete
+
+
+@kernel
+def batch_rows(
+    inverse: np.ndarray,
+    poses: np.ndarray,
+    slots: np.ndarray,
+    codes: np.ndarray,
+    starts: np.ndarray,
+    terms: np.ndarray,
+    block: np.ndarray,
+    jacobians: np.ndarray,
+    relative: np.ndarray,
+    axes: np.ndarray,
+    sources: np.ndarray,
+    weights: np.ndarray,
+    targets: np.ndarray,
+    rows: np.ndarray,
+) -> bool:
+    """One cycle of :class:`~.batch.ChainBatch` in one call: the chains' ``terms``
+    (:func:`.linkages.compiled.chain_terms`), their relative Jacobians (:func:`relative_jacobian`)
+    and the weighted rows (:func:`chain_rows`, whose result it returns)."""
+    chain_terms(inverse, poses, slots, codes, starts, terms)
+    relative_jacobian(block, jacobians, slots, relative)
+    return chain_rows(terms, axes, sources, relative, weights, targets, rows)
