@@ -55,14 +55,20 @@ def active_pairs(distances: np.ndarray, activation: np.ndarray, slack: np.ndarra
 @kernel
 def approach_bounds(pair_reach: np.ndarray, qdot: np.ndarray) -> np.ndarray:
     """[m/s] per pair: ``R |q̇|``, no faster do its two shapes approach under ``qdot``."""
+    out = np.empty(pair_reach.shape[0])
+    approach_into(pair_reach, qdot, out)
+    return out
+
+
+@kernel
+def approach_into(pair_reach: np.ndarray, qdot: np.ndarray, out: np.ndarray) -> None:
+    """:func:`approach_bounds` written into ``out`` (pairs,) [m/s]."""
     pairs, nv = pair_reach.shape
-    out = np.empty(pairs)
     for p in range(pairs):
         total = 0.0
         for j in range(nv):
             total += pair_reach[p, j] * abs(qdot[j])
         out[p] = total
-    return out
 
 
 @kernel
@@ -73,8 +79,14 @@ def damper_limits(
     out = np.empty(pairs.shape[0])
     for i in range(pairs.shape[0]):
         p = pairs[i]
-        out[i] = (distances[p] - safety[p]) * gain_per_span[p]
+        out[i] = damper_limit(distances[p], safety[p], gain_per_span[p])
     return out
+
+
+@kernel
+def damper_limit(distance: float, safety: float, gain_per_span: float) -> float:
+    """``h`` [m/s] of one damper: ξ (d − d_s) / (d_i − d_s) (``gain_per_span`` ξ / (d_i − d_s))."""
+    return (distance - safety) * gain_per_span
 
 
 @kernel
@@ -159,3 +171,33 @@ def damper_rows(
                         total += w[e] * jacobian[e, j]
                     out[row, j] += sign * total * masks[pair, point, j]
     return out
+
+
+@kernel
+def screen(
+    active: np.ndarray,
+    pair_reach: np.ndarray,
+    qdot: np.ndarray,
+    distances: np.ndarray,
+    safety: np.ndarray,
+    gain_per_span: np.ndarray,
+    dt: float,
+    tolerance: float,
+    q: np.ndarray,
+    approach: np.ndarray,
+    near: np.ndarray,
+    floors: np.ndarray,
+    trial: np.ndarray,
+) -> tuple[int, int]:
+    """The DLS command's first look at the dampers, in one call: ``approach`` set to
+    :func:`approach_into` of ``qdot``; how many ``active`` pairs it might violate (approach
+    above their ``h``, as :func:`needed_pairs`), and :func:`near_pairs`' count for it (cycle
+    ``dt`` [s], ``tolerance`` [m], at ``q`` [rad]; writing ``near``, ``floors``, ``trial``)."""
+    approach_into(pair_reach, qdot, approach)
+    needed = 0
+    for i in range(active.shape[0]):
+        p = active[i]
+        if approach[p] > damper_limit(distances[p], safety[p], gain_per_span[p]):
+            needed += 1
+    count = near_pairs(distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial)
+    return needed, count

@@ -42,8 +42,11 @@ from .damper_kernel import (
     due_pairs,
     near_pairs,
     needed_pairs,
+    screen,
 )
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
+from .projection import damped_command
+from .shape_reach import shape_reach, support_masks
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -69,7 +72,7 @@ class CollisionDampers:
         self.size = len(collisions.pairs)
         #: the signed distances [m] of the last :meth:`measure`, per pair
         self.distances = np.full(self.size, np.inf)
-        shapes = _shape_reach(model, collisions.geometry)
+        shapes = shape_reach(model, collisions.geometry)
         joints = np.array(collisions.joints, dtype=np.intp).reshape(-1, 2)
         pair_ids = [(c.first, c.second) for c in collisions.geometry.collisionPairs]
         #: R (pairs, nv) [m]: two shapes approach by at most R |Δq| (module docstring)
@@ -81,7 +84,7 @@ class CollisionDampers:
         #: pass from outside the rows into a penetration between two cycles
         self.step_reach = self.pair_reach @ np.asarray(model.velocityLimit) * dt
         self._activation = self._influence + self.step_reach
-        support = _support_masks(model)
+        support = support_masks(model)
         #: (pairs, 2, nv): 1 on the joints that move shape 1, shape 2 of each pair
         self._masks = np.stack((support[joints[:, 0]], support[joints[:, 1]]), axis=1)
         #: per pair: its second shape moves with no joint (a scene object; G has no J_p2 term)
@@ -100,6 +103,7 @@ class CollisionDampers:
         self._trial_q = np.zeros(model.nq)
         self._near = np.zeros(self.size, dtype=np.intp)
         self._floors = np.zeros(self.size)
+        self._approach = np.zeros(self.size)  # screen()'s approach bounds [m/s]
         self._trial_geometry = pin.GeometryData(collisions.geometry)
 
     def measure(self, data: pin.Data, q: np.ndarray | None = None) -> np.ndarray:
@@ -161,15 +165,19 @@ class CollisionDampers:
         # (R |Δq|, chords included) can end below it: d − floor = max(d − d_s, 0) + 1e-6
         if approach is None:
             approach = self.approach_bound(qdot)
-        trial_q = self._trial_q
         count = near_pairs(
             self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE, q, qdot,
-            self._near, self._floors, trial_q,
+            self._near, self._floors, self._trial_q,
         )  # fmt: skip
+        return self.trial_fraction(q, qdot, dt, count)
+
+    def trial_fraction(self, q: np.ndarray, qdot: np.ndarray, dt: float, count: int) -> float:
+        """:meth:`safe_fraction` once its ``count`` near pairs, their floors and the trial
+        configuration ``q + dt q̇`` [rad] are in the buffers (``near_pairs``, :meth:`screen`)."""
         if not count:
             return 1.0
         pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
-        model, data = self._model, self._trial_data
+        model, data, trial_q = self._model, self._trial_data, self._trial_q
         geometry, trial, compute = self._geometry, self._trial_geometry, pin.computeDistance
         alpha = 1.0
         for _ in range(5):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
@@ -182,6 +190,40 @@ class CollisionDampers:
             alpha *= 0.5
             trial_q = q + (alpha * dt) * qdot
         return 0.0
+
+    def screen(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> tuple[int, int]:
+        """How many active pairs' dampers ``qdot`` [rad/s] might violate (:meth:`needed`'s
+        count) and how many pairs it brings near their floor within ``dt`` [s] (ready for
+        :meth:`trial_fraction`), in one compiled call (``damper_kernel.screen``)."""
+        return screen(
+            self._active, self.pair_reach, qdot, self.distances, self._safety,
+            self._gain_per_span, dt, PENETRATION_TOLERANCE, q, self._approach, self._near,
+            self._floors, self._trial_q,
+        )  # fmt: skip
+
+    def damped(
+        self,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        data: pin.Data,
+        limits: tuple,
+        slack: float,
+        dt: float,
+    ) -> tuple[np.ndarray, int, int]:
+        """:func:`.projection.damped_command` of ``qdot`` on every active pair's row (``limits``
+        the joint bounds' terms, ``slack`` [m/s]); the witness points from this cycle's coal
+        results, the joint Jacobians from ``data``."""
+        self._witnesses(self._active)
+        return damped_command(
+            qdot,
+            (self._normals, self._points, data.J, self._masks, self._static_second),
+            self._active,
+            (self.distances, self._safety, self._gain_per_span, self.pair_reach),
+            q,
+            limits,
+            slack,
+            (dt, PENETRATION_TOLERANCE, self._near, self._floors, self._trial_q, self._approach),
+        )
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
@@ -223,51 +265,21 @@ class CollisionDampers:
             limits = self.limits(pairs)
         if not pairs.shape[0]:
             return self._no_rows, limits
+        self._witnesses(pairs)
+        # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
+        rows = damper_rows(
+            self._normals, self._points, data.J, self._masks, pairs, self._static_second
+        )
+        return rows, limits
+
+    def _witnesses(self, pairs: np.ndarray) -> None:
+        """Coal's normal n (shape 1 to 2) and witness points p₁, p₂ [m] of ``pairs`` (indices)
+        at this cycle's measurement, into the row buffers (p₂ only where shape 2 moves)."""
         results, static = self._results, self._static_list
-        normals, points = self._normals, self._points  # per row: n; p₁, p₂ (coal's witnesses)
+        normals, points = self._normals, self._points
         for row, index in enumerate(pairs.tolist()):
             result = results[index]
-            normals[row] = result.normal  # n: from shape 1 to shape 2
+            normals[row] = result.normal
             points[2 * row] = result.getNearestPoint1()
             if not static[index]:  # a scene object's witness point moves with no joint
                 points[2 * row + 1] = result.getNearestPoint2()
-        # data.J: world (= base) frame, [v at the origin; ω] per joint; masked per shape's joint
-        rows = damper_rows(normals, points, data.J, self._masks, pairs, self._static_second)
-        return rows, limits
-
-
-def _support_masks(model: pin.Model) -> np.ndarray:
-    """(njoints, nv): 1 on the velocity indices of the joints that move joint j (0: none)."""
-    masks = np.zeros((model.njoints, model.nv))
-    for joint in range(1, model.njoints):
-        for ancestor in model.supports[joint]:
-            if ancestor > 0:
-                first = model.joints[ancestor].idx_v
-                masks[joint, first : first + model.joints[ancestor].nv] = 1.0
-    return masks
-
-
-def _shape_reach(model: pin.Model, geometry: pin.GeometryModel) -> np.ndarray:
-    """(ngeoms, nv) [m]: ``L_j`` per shape and joint velocity index, a bound on how far any
-    point of the shape lies from joint j's axis (0 if j does not carry it; prismatic joints:
-    1 + that, for the translation itself)."""
-    prismatic = np.zeros(model.nv, dtype=bool)
-    for joint in range(1, model.njoints):
-        if model.joints[joint].shortname().startswith("JointModelP"):  # PX, PY, PZ, Prismatic…
-            prismatic[model.joints[joint].idx_v] = True
-    reach = np.zeros((geometry.ngeoms, model.nv))
-    for index, item in enumerate(geometry.geometryObjects):
-        joint = item.parentJoint
-        if joint == 0:
-            continue
-        shape = item.geometry
-        shape.computeLocalAABB()
-        # every point of the shape is within the bounding sphere (centre, radius) of its AABB
-        centre = item.placement.act(np.asarray(shape.aabb_center))
-        span = float(np.linalg.norm(centre)) + float(shape.aabb_radius)
-        while joint > 0:  # up the chain: the shape is within span of this joint's origin
-            velocity_index = model.joints[joint].idx_v
-            reach[index, velocity_index] = span + (1.0 if prismatic[velocity_index] else 0.0)
-            span += float(np.linalg.norm(model.jointPlacements[joint].translation))
-            joint = model.parents[joint]
-    return reach

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .damper_kernel import approach_bounds
+from .damper_kernel import approach_bounds, approach_into, damper_limits, damper_rows, near_pairs
 from .jit import kernel
 from .qp_kernel import joint_bounds
 
@@ -96,3 +96,35 @@ def damper_projection(
         if not more:
             return x, PROJECTED
         index = np.flatnonzero(chosen)
+
+
+@kernel
+def damped_command(
+    qdot: np.ndarray,
+    witnesses: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    active: np.ndarray,
+    pair_terms: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    q: np.ndarray,
+    limits: tuple[np.ndarray, np.ndarray, np.ndarray, float],
+    slack: float,
+    look_ahead: tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[np.ndarray, int, int]:
+    """The dampers' part of the DLS cycle once some row might be violated, in one call: the
+    ``active`` pairs' ``h`` (:func:`.damper_kernel.damper_limits` of ``pair_terms`` =
+    (distances, safety, gain_per_span, pair_reach)) and rows ``G``
+    (:func:`.damper_kernel.damper_rows` of ``witnesses`` = (normals, points, joint
+    Jacobians, masks, static_second)), then :func:`damper_projection`. ``(x, outcome, near)``:
+    when projected, ``approach`` (last of ``look_ahead`` = (dt [s], tolerance [m], near,
+    floors, trial, approach)) is :func:`.damper_kernel.approach_into` of x and ``near`` its
+    :func:`.damper_kernel.near_pairs` count; else ``near`` is 0 and nothing is written."""
+    distances, safety, gain_per_span, pair_reach = pair_terms
+    normals, points, jacobian, masks, static_second = witnesses
+    h = damper_limits(active, distances, safety, gain_per_span)
+    G = damper_rows(normals, points, jacobian, masks, active, static_second)
+    x, outcome = damper_projection(qdot, G, h, pair_reach, active, q, limits, slack)
+    if outcome != PROJECTED:
+        return x, outcome, 0
+    dt, tolerance, near, floors, trial, approach = look_ahead
+    approach_into(pair_reach, x, approach)
+    count = near_pairs(distances, safety, approach, dt, tolerance, q, x, near, floors, trial)
+    return x, outcome, count

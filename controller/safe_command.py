@@ -26,7 +26,7 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .dampers import CollisionDampers
 from .parameters import DamperParameters
-from .projection import PROJECTED, UNCHANGED, damper_projection
+from .projection import PROJECTED, UNCHANGED
 from .qp import HardConstraints, project, project_fast, solve_lexicographic
 from .qp_kernel import joint_bounds
 from .robot_model import RobotModel
@@ -115,22 +115,18 @@ class SafeCommand:
             if rows.shape[0] and not (rows @ qdot <= limits + _DAMPER_SLACK).all():
                 qdot = self._projected(q, qdot, data, rows, limits)
             return self._look_ahead(q, qdot)
-        approach = dampers.approach_bound(qdot)
-        pairs, needed = dampers.needed(qdot, approach)  # the rows qdot might violate (a handful)
-        if not pairs.size:
-            return self._look_ahead(q, qdot, approach)
-        # every active pair's row (a handful), then the projection loop below compiled
-        rows, limits = dampers.rows(data)
-        x, outcome = damper_projection(
-            qdot, rows, limits, dampers.pair_reach, dampers.active_pairs, q, self._limits,
-            _DAMPER_SLACK,
-        )  # fmt: skip
+        # compiled: the approach bounds, the rows qdot might violate, the look-ahead's pairs
+        needed, near = dampers.screen(q, qdot, self._dt)
+        if not needed:
+            return self._scaled(q, qdot, near)
+        x, outcome, near_x = dampers.damped(q, qdot, data, self._limits, _DAMPER_SLACK, self._dt)
         if outcome == UNCHANGED:
-            return self._look_ahead(q, qdot, approach)
+            return self._scaled(q, qdot, near)
         if outcome == PROJECTED:
-            return self._look_ahead(q, x)
+            return self._scaled(q, x, near_x)
         # a projection the closed form cannot certify: the same loop with daqp where needed
-        rows, limits = dampers.rows(data, pairs, needed)
+        pairs, needed_limits = dampers.needed(qdot)
+        rows, limits = dampers.rows(data, pairs, needed_limits)
         command, chosen = qdot, pairs.tolist()
         while True:  # the projection onto the rows it might violate, until it violates no other
             qdot = self._projected(q, command, data, rows, limits)
@@ -139,6 +135,11 @@ class SafeCommand:
                 return self._look_ahead(q, qdot)
             chosen += more
             rows, limits = dampers.rows(data, np.array(chosen))
+
+    def _scaled(self, q: np.ndarray, qdot: np.ndarray, near: int) -> np.ndarray:
+        """``qdot`` scaled by :meth:`.CollisionDampers.trial_fraction` of its ``near`` pairs."""
+        alpha = self.dampers.trial_fraction(q, qdot, self._dt, near)
+        return qdot if alpha == 1.0 else qdot * alpha
 
     def _projected(
         self, q: np.ndarray, qdot: np.ndarray, data: pin.Data, rows: np.ndarray, limits: np.ndarray
