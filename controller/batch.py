@@ -30,7 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .batch_kernel import batch_rows, chain_rows, relative_jacobian
+from .batch_kernel import batch_command, batch_rows, chain_rows, relative_jacobian
 from .linkages import kernel
 from .linkages.compiled import CODES, compiled
 from .range_control import range_spec
@@ -96,6 +96,12 @@ class ChainBatch:
         #: the weighted rows ``W J`` (r, nq) and targets ``W ẏ`` (r,) of the important axes
         self.rows = np.zeros((r, nq))
         self.targets = np.zeros(r)
+        #: batch_command's arguments after q: the layout and the arrays it writes
+        self._layout = (
+            self._inverse_rows, self._slots, self._codes, self._starts, self._terms,
+            self._block, self._relative_jacobian, self._axes, self._sources, self.weights,
+            self.targets, self.rows,
+        )  # fmt: skip
 
     def _set_object_frames(self, object_poses: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
         """Inverse object poses (object <- frame) and rotation blocks blockdiag(R_Oᵀ, R_Oᵀ)."""
@@ -216,6 +222,21 @@ class ChainBatch:
             self.targets,
             self.rows,
         )
+
+    @property
+    def compiled(self) -> bool:
+        """Whether every chain's kind has a branch in the compiled dispatch (one call a cycle)."""
+        return self._compiled
+
+    def command(
+        self, tool_poses: np.ndarray, tool_jacobians: np.ndarray, q: np.ndarray, solve: tuple
+    ) -> np.ndarray:
+        """:meth:`evaluate` (compiled kinds only; float arrays (slots, 4, 4) and (slots, 6, nq))
+        and the dead-zone solve of the rows in the same compiled call
+        (:func:`.batch_kernel.batch_command`; ``solve`` = damping, then
+        :func:`.dls_kernel.dls_command`'s terms after ``q``): q̇ [rad/s] at ``q`` [rad]."""
+        self.complete, qdot = batch_command(tool_poses, tool_jacobians, q, *self._layout, *solve)
+        return qdot
 
     def fill_values(self, values: np.ndarray) -> None:
         """Write the last evaluation's values (6k,) [m]/[rad] into ``values``."""

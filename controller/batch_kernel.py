@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from .angles import TWO_PI
+from .dls_kernel import dls_command
 from .jit import kernel
 from .linkages.compiled import chain_terms
 from .range_control import range_terms
@@ -111,3 +112,41 @@ def batch_rows(
     chain_terms(inverse, poses, slots, codes, starts, terms)
     relative_jacobian(block, jacobians, slots, relative)
     return chain_rows(terms, axes, sources, relative, weights, targets, rows)
+
+
+@kernel
+def batch_command(
+    poses: np.ndarray,
+    jacobians: np.ndarray,
+    q: np.ndarray,
+    inverse: np.ndarray,
+    slots: np.ndarray,
+    codes: np.ndarray,
+    starts: np.ndarray,
+    terms: np.ndarray,
+    block: np.ndarray,
+    relative: np.ndarray,
+    axes: np.ndarray,
+    sources: np.ndarray,
+    weights: np.ndarray,
+    targets: np.ndarray,
+    rows: np.ndarray,
+    damping: float,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    distance: np.ndarray,
+    scale: np.ndarray,
+    inverse_v_max: np.ndarray,
+    inverse_dt: float,
+) -> tuple[bool, np.ndarray]:
+    """:func:`batch_rows` then :func:`.dls_kernel.dls_command` on its rows (``q`` [rad] and the
+    terms after ``damping``: dls_command's), in one call: the dead-zone cycle of one priority
+    level without posture or force rows. ``(complete, q̇ [rad/s])``."""
+    complete = batch_rows(
+        inverse, poses, slots, codes, starts, terms, block, jacobians, relative, axes, sources,
+        weights, targets, rows,
+    )  # fmt: skip
+    qdot = dls_command(
+        rows, targets, damping, q, q_lower, q_upper, distance, scale, inverse_v_max, inverse_dt
+    )
+    return complete, qdot

@@ -77,6 +77,16 @@ class ChainRows:
         else:
             self._evaluate_reference()
 
+    def evaluate_command(self, q: np.ndarray, solve: tuple) -> np.ndarray:
+        """:meth:`evaluate` (fast, no force chains, every kind compiled) and the dead-zone
+        solve of its rows in one compiled call (:meth:`~.batch.ChainBatch.command`): q̇
+        [rad/s] at ``q`` [rad]."""
+        self._kinematics(q)
+        qdot = self.batch.command(self._tool_pose, self._tool_jacobian, q, solve)
+        self._values_current = self._arrays_current = False
+        self.complete = self.batch.complete
+        return qdot
+
     def _kinematics(self, q: np.ndarray) -> None:
         # computeJointJacobians runs the forward kinematics of the joints; getFrameJacobian
         # places its frame (data.oMf[fid]) before it returns the frame's Jacobian

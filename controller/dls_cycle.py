@@ -64,6 +64,8 @@ class DlsCycle:
             1.0 / self._v_max,
             self._inverse_dt,
         )
+        #: the terms of a fused evaluation and solve (:meth:`.ChainRows.evaluate_command`)
+        self.solve_terms = (self._damping, *self._kernel_terms)
         #: one full-speed cycle is longer than the Eq. 4 band: the clamp may act anywhere
         self.clamp_always = limits.clamp_always
 

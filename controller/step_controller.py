@@ -85,6 +85,17 @@ class StepController:
         ]
         if len(self._qp_rows) == 1 and self._qp_rows[0].size == important.size:
             self._qp_rows = [None]  # one level of all the batch's rows: no copy each cycle
+        #: the common dead-zone cycle (one level, no posture, no force rows, compiled kinds):
+        #: the rows and their solve in one compiled call
+        self._fused = (
+            fast
+            and opts.mode != "qp"
+            and bool(chains)
+            and not self.rows.force_chains
+            and self.rows.batch.compiled
+            and not self.cycle.general
+            and self.cycle.posture is None
+        )
         #: the plan's hard axis ranges (QP mode only)
         self.hard_ranges = HardRanges(chains, opts.dt)
         self._states: tuple[ChainState, ...] | None = None
@@ -131,6 +142,11 @@ class StepController:
         Within the velocity limits, and such that ``q + q̇ dt`` stays within the position
         limits. After the call, :attr:`states` and :attr:`complete` describe ``q``.
         """
+        if self._fused:
+            q = self._checked(q)
+            self._states = None
+            qdot = self.rows.evaluate_command(q, self.cycle.solve_terms)
+            return self.safety.filter(q, qdot, self.data)
         q = self._evaluate(q)
         if self.options.mode == "qp":
             return self._command_qp(q)
