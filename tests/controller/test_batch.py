@@ -103,6 +103,8 @@ def test_batched_cycle_equals_the_reference_cycle(name, dt, make_chain, robot, s
     assert fast.fast and not reference.fast
     assert fast.cycle.clamp_always == (dt == 0.1)
     assert fast.rows.batch._compiled  # every kind here has a branch in the compiled dispatch
+    # one level without force rows: rows and solve in one compiled call (batch_command)
+    assert fast._fused == (name not in ("priorities", "press")) and not reference._fused
     assert len(set(fast.rows.batch._slots.tolist())) == (2 if name == "two tools" else 1)
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     clamped = 0

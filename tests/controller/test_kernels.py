@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from symbolink.controller.batch import ChainBatch
-from symbolink.controller.damper_kernel import due_pairs, needed_pairs
+from symbolink.controller.damper_kernel import approach_bounds, due_pairs, needed_pairs, screen
 from symbolink.controller.linkage import linkage_pose
 from symbolink.controller.linkages import KERNELS
 from symbolink.controller.linkages.compiled import CODES, chain_terms, compiled
@@ -88,6 +88,37 @@ def test_needed_pairs_are_the_active_ones_the_approach_bound_might_violate():
     pairs, limits = needed_pairs(active, approach, distances, safety, gain_per_span)
     assert pairs.tolist() == [2]
     np.testing.assert_allclose(limits, [0.2])
+
+
+def test_screen_counts_the_needed_pairs_and_the_look_ahead_pairs_in_one_call():
+    """screen = approach_bounds, needed_pairs' count and the look-ahead's pairs, floors and
+    trial configuration, on random pairs (some inside their floor, some far)."""
+    rng = np.random.default_rng(11)
+    dt, tolerance = 0.005, 1e-6
+    for _ in range(200):
+        n, nv = 4, 7
+        reach = rng.uniform(0.0, 1.0, (n, nv))
+        qdot, q = rng.normal(0.0, 1.0, nv), rng.normal(0.0, 1.0, nv)
+        distances = rng.uniform(-0.01, 0.1, n)
+        safety = rng.uniform(0.0, 0.02, n)
+        gain_per_span = rng.uniform(1.0, 20.0, n)
+        active = np.flatnonzero(rng.random(n) < 0.5).astype(np.intp)
+        approach, near, floors = np.full(n, np.nan), np.zeros(n, np.intp), np.zeros(n)
+        trial = np.zeros(nv)
+        needed, count = screen(
+            active, reach, qdot, distances, safety, gain_per_span, dt, tolerance, q, approach,
+            near, floors, trial,
+        )  # fmt: skip
+        expected = approach_bounds(reach, qdot)
+        np.testing.assert_array_equal(approach, expected)
+        assert needed == needed_pairs(active, expected, distances, safety, gain_per_span)[0].size
+        close = np.flatnonzero(np.maximum(distances - safety, 0) + tolerance <= expected * dt)
+        assert near[:count].tolist() == close.tolist()
+        np.testing.assert_array_equal(
+            floors[:count], np.minimum(distances, safety)[close] - tolerance
+        )
+        if count:
+            np.testing.assert_array_equal(trial, q + dt * qdot)
 
 
 def test_after_warm_up_a_step_compiles_nothing(make_pancake_steps, robot, scene):
