@@ -14,7 +14,9 @@ import math
 import numpy as np
 
 from .angles import TWO_PI
+from .dls_kernel import dls_command
 from .jit import kernel
+from .linkages.compiled import chain_terms
 from .range_control import range_terms
 
 _INV_TWO_PI = 1.0 / TWO_PI
@@ -85,3 +87,66 @@ def chain_rows(
         for col in range(nq):
             rows[axis, col] += factor * relative[row, col]
     return complete
+
+
+@kernel
+def batch_rows(
+    inverse: np.ndarray,
+    poses: np.ndarray,
+    slots: np.ndarray,
+    codes: np.ndarray,
+    starts: np.ndarray,
+    terms: np.ndarray,
+    block: np.ndarray,
+    jacobians: np.ndarray,
+    relative: np.ndarray,
+    axes: np.ndarray,
+    sources: np.ndarray,
+    weights: np.ndarray,
+    targets: np.ndarray,
+    rows: np.ndarray,
+) -> bool:
+    """One cycle of :class:`~.batch.ChainBatch` in one call: the chains' ``terms``
+    (:func:`.linkages.compiled.chain_terms`), their relative Jacobians (:func:`relative_jacobian`)
+    and the weighted rows (:func:`chain_rows`, whose result it returns)."""
+    chain_terms(inverse, poses, slots, codes, starts, terms)
+    relative_jacobian(block, jacobians, slots, relative)
+    return chain_rows(terms, axes, sources, relative, weights, targets, rows)
+
+
+@kernel
+def batch_command(
+    poses: np.ndarray,
+    jacobians: np.ndarray,
+    q: np.ndarray,
+    inverse: np.ndarray,
+    slots: np.ndarray,
+    codes: np.ndarray,
+    starts: np.ndarray,
+    terms: np.ndarray,
+    block: np.ndarray,
+    relative: np.ndarray,
+    axes: np.ndarray,
+    sources: np.ndarray,
+    weights: np.ndarray,
+    targets: np.ndarray,
+    rows: np.ndarray,
+    damping: float,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    distance: np.ndarray,
+    scale: np.ndarray,
+    inverse_v_max: np.ndarray,
+    inverse_dt: float,
+) -> tuple[bool, np.ndarray]:
+    """:func:`batch_rows` then :func:`.dls_kernel.dls_command` on its rows (``q`` [rad] and the
+    terms after ``damping``: dls_command's), in one call: the dead-zone cycle of one priority
+    level without posture or force rows. ``(complete, q̇ [rad/s])``."""
+    complete = batch_rows(
+        inverse, poses, slots, codes, starts, terms, block, jacobians, relative, axes, sources,
+        weights, targets, rows,
+    )  # fmt: skip
+    qdot = dls_command(
+        rows, targets, damping, q, q_lower, q_upper, distance, scale, inverse_v_max, inverse_dt
+    )
+    return complete, qdot
