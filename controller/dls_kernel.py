@@ -7,8 +7,9 @@ level with Eq. 4 in its null space (:func:`.single_level.single_level`, the kern
 :func:`.solver.solve_rows`), the scaling to the velocity limits
 (:func:`.joint_limits.scale_to_velocity_limits`) and the clamp to the position limits
 (:func:`.joint_limits.clamp_to_position_limits`). The kernels it calls are the ones the
-reference functions call; the scaling and the clamp are re-stated here on floats (two lines
-each), and tests/controller/test_batch.py compares the whole cycle with the reference.
+reference functions call (the scaling and the clamp too: the reference functions check their
+inputs, then call the same kernels), and tests/controller/test_batch.py compares the whole
+cycle with the reference.
 """
 
 from __future__ import annotations
@@ -16,7 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from .jit import kernel
-from .joint_limits import joint_limit_term
+from .joint_limits import (
+    clamped_into_position_limits,
+    joint_limit_term,
+    scaled_into_velocity_limits,
+)
 from .single_level import single_level
 
 
@@ -74,14 +79,5 @@ def limited(
     """``qdot`` [rad/s] scaled as a whole to the velocity limits 1/``inverse_v_max``, then
     clipped per joint so that ``q + q̇ / inverse_dt`` stays within [``q_lower``, ``q_upper``]
     [rad] (in place; returned)."""
-    nq = q.shape[0]
-    ratio = 0.0
-    for j in range(nq):
-        ratio = max(ratio, abs(qdot[j]) * inverse_v_max[j])
-    if ratio > 1.0:
-        qdot /= ratio
-    for j in range(nq):
-        lowest = min((q_lower[j] - q[j]) * inverse_dt, 0.0)
-        highest = max((q_upper[j] - q[j]) * inverse_dt, 0.0)
-        qdot[j] = min(max(qdot[j], lowest), highest)
-    return qdot
+    scaled_into_velocity_limits(qdot, inverse_v_max)
+    return clamped_into_position_limits(q, qdot, q_lower, q_upper, inverse_dt)

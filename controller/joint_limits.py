@@ -152,10 +152,9 @@ def scale_to_velocity_limits(qdot: np.ndarray, v_max: np.ndarray | float) -> np.
         return qdot.copy()
     if not v_max.min() > 0:
         raise ControllerInputError(f"v_max must be > 0 [rad/s], got {v_max.tolist()}")
-    ratio = float((np.abs(qdot) / v_max).max())
-    if not math.isfinite(ratio):
+    if not np.isfinite(qdot).all():
         raise ControllerInputError(f"qdot must be finite, got {qdot.tolist()}")
-    return qdot / ratio if ratio > 1.0 else qdot.copy()
+    return scaled_into_velocity_limits(qdot.copy(), 1.0 / v_max)
 
 
 def clamp_to_position_limits(
@@ -183,6 +182,30 @@ def clamp_to_position_limits(
         raise ControllerInputError("q and qdot must be finite")
     if (q_lower > q_upper).any():
         raise ControllerInputError("q_lower must be <= q_upper on every joint")
-    lowest = np.minimum((q_lower - q) / dt, 0.0)
-    highest = np.maximum((q_upper - q) / dt, 0.0)
-    return np.minimum(np.maximum(qdot, lowest), highest)
+    return clamped_into_position_limits(q, qdot.copy(), q_lower, q_upper, 1.0 / dt)
+
+
+@kernel
+def scaled_into_velocity_limits(qdot: np.ndarray, inverse_v_max: np.ndarray) -> np.ndarray:
+    """``qdot`` [rad/s] scaled as a whole (in place; returned) so that no ``|q̇_i|`` exceeds
+    1/``inverse_v_max_i``: the one copy of the scaling, unchecked (the compiled cycle's)."""
+    ratio = 0.0
+    for j in range(qdot.shape[0]):
+        ratio = max(ratio, abs(qdot[j]) * inverse_v_max[j])
+    if ratio > 1.0:
+        qdot /= ratio
+    return qdot
+
+
+@kernel
+def clamped_into_position_limits(
+    q: np.ndarray, qdot: np.ndarray, q_lower: np.ndarray, q_upper: np.ndarray, inverse_dt: float
+) -> np.ndarray:
+    """``qdot`` [rad/s] clipped per joint (in place; returned) so that ``q + q̇ / inverse_dt``
+    stays within [``q_lower``, ``q_upper``] [rad], outward motion of a joint already outside
+    set to 0: the one copy of the clamp, unchecked (the compiled cycle's)."""
+    for j in range(q.shape[0]):
+        lowest = min((q_lower[j] - q[j]) * inverse_dt, 0.0)
+        highest = max((q_upper[j] - q[j]) * inverse_dt, 0.0)
+        qdot[j] = min(max(qdot[j], lowest), highest)
+    return qdot
