@@ -26,6 +26,10 @@ from .reach_lookahead import Lookahead
 MODES = ("dls", "qp")
 
 
+#: [s] the shortest control period: 1/dt must stay finite (the cycle multiplies by it)
+SHORTEST_DT = 1e-6
+
+
 @dataclass(frozen=True)
 class ExecutionOptions:
     """Parameters of the simulation and the controller.
@@ -121,6 +125,11 @@ class ExecutionOptions:
         for name, value in positive.items():
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ControllerError(f"option {name} must be a finite number > 0, got {value!r}")
+        if self.dt < SHORTEST_DT:
+            raise ControllerError(
+                f"option dt must be >= {SHORTEST_DT} s (a control period of a microsecond or "
+                f"more), got {self.dt!r}"
+            )
         for name, value in non_negative.items():
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ControllerError(f"option {name} must be a finite number >= 0, got {value!r}")

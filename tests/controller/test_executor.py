@@ -306,6 +306,8 @@ def test_bad_inputs(make_chain, robot, scene):
             ExecutionOptions(**bad)
     with pytest.raises(ControllerError, match="record_every"):
         ExecutionOptions(record_every=-0.1)
+    with pytest.raises(ControllerError, match=r"dt must be >= 1e-06 s"):
+        ExecutionOptions(dt=1e-320)  # 1 / dt would overflow to inf
 
 
 def test_empty_step_is_complete_at_once(robot, scene):
