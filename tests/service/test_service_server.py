@@ -95,7 +95,15 @@ def test_two_worker_processes_serve(cache_dir, kb):
     process = start_server(port, "--workers", "2", env=server_env(cache_dir), cwd=ROOT)
     base = f"http://127.0.0.1:{port}"
     try:
-        wait_ready(base, process)
+        # each worker loads its own knowledge base and says 503 until then (readiness is per
+        # process): wait until 20 fresh connections in a row, spread over both, find it ready
+        streak = [0]
+
+        def ready_in_a_row(status: int, _body: bytes) -> bool:
+            streak[0] = streak[0] + 1 if status == 200 else 0
+            return streak[0] >= 20
+
+        wait_ready(base, process, done=ready_in_a_row, every=0.02)
         with httpx.Client(base_url=base, timeout=10.0) as http:
             for _ in range(6):
                 response = http.post("/v1/translate", json={"triples": [["lift", "spatula"]]})
