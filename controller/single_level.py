@@ -18,26 +18,23 @@ from .spectral import BLOCK_RATIO, RELATIVE_DAMPING_SQ, RELATIVE_TAPER, keep
 
 
 @kernel
-def _gram(rows: np.ndarray, small: bool) -> np.ndarray:
-    """``A Aᵀ`` (m, m) if ``small`` else ``Aᵀ A`` (nq, nq) of ``rows`` A (m, nq)."""
-    m, nq = rows.shape
-    if small:
-        gram = np.empty((m, m))
-        for i in range(m):
-            for j in range(i + 1):
-                total = 0.0
-                for c in range(nq):
-                    total += rows[i, c] * rows[j, c]
-                gram[i, j] = gram[j, i] = total
-        return gram
-    gram = np.empty((nq, nq))
-    for i in range(nq):
+def _row_products(a: np.ndarray) -> np.ndarray:
+    """``A Aᵀ`` (n, n) of ``a`` A (n, k), symmetric by construction."""
+    n, k = a.shape
+    gram = np.empty((n, n))
+    for i in range(n):
         for j in range(i + 1):
             total = 0.0
-            for r in range(m):
-                total += rows[r, i] * rows[r, j]
+            for c in range(k):
+                total += a[i, c] * a[j, c]
             gram[i, j] = gram[j, i] = total
     return gram
+
+
+@kernel
+def _gram(rows: np.ndarray, small: bool) -> np.ndarray:
+    """``A Aᵀ`` (m, m) if ``small`` else ``Aᵀ A`` (nq, nq) of ``rows`` A (m, nq)."""
+    return _row_products(rows) if small else _row_products(rows.T)
 
 
 @kernel
