@@ -44,7 +44,7 @@ from symbolink.core.designator import (
 
 from ._lark_errors import TerminalNames
 from .errors import Located
-from .lalr_runtime import PLUGINS, Token
+from .lalr_runtime import PLUGINS, Token, compile_tables
 
 #: Words that open a designator: ``(an action ...)``, ``(the object ...)``.
 QUANTIFIERS = frozenset({"a", "an", "the"})
@@ -294,4 +294,5 @@ def parser() -> tuple[Lark, TerminalNames]:
         transformer=_Build(),
         maybe_placeholders=False,
     )
+    compile_tables(lark)
     return lark, TerminalNames(lark, TERMINAL_NAMES, TERMINAL_ORDER)

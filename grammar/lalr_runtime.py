@@ -14,9 +14,15 @@ and expected sets are those of pure-Python Lark with its contextual lexer.
 
 from __future__ import annotations
 
-from lark_cython import Token, plugins
+import copy
+from typing import Any
 
-__all__ = ["PLUGINS", "Token"]
+from lark import Lark
+from lark.parsers.lalr_analysis import Shift
+from lark_cython import Token, plugins
+from lark_cython.lark_cython import _Parser
+
+__all__ = ["PLUGINS", "Token", "compile_tables"]
 
 _BasicLexer = plugins["BasicLexer"]
 
@@ -34,6 +40,58 @@ class CountingLexer(_BasicLexer):
         """A new lexing state for ``text`` (once per parse)."""
         self.texts += 1
         return super().make_lexer_state(text)
+
+
+class _Origin:
+    """A rule's left-hand side as the parse loop reads it: ``name``, a plain ``str``."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+
+class _Reduction:
+    """A grammar rule as the parse loop reads it (``origin.name``, ``expansion``, ``rule``:
+    Lark's own). Hashed and compared by identity, in C: Lark's ``Rule`` hashes and compares
+    in Python (``Rule.__eq__`` → ``Symbol.__eq__``), and its ``origin.name`` is a Lark
+    ``Token``, whose ``__eq__`` is Python too, so each reduction of lark-cython's loop called
+    back into Python three times (about 60 calls per 30-token designator)."""
+
+    __slots__ = ("expansion", "origin", "rule")
+
+    def __init__(self, rule: Any) -> None:
+        self.rule = rule
+        self.origin = _Origin(str.__str__(rule.origin.name))
+        self.expansion = tuple(rule.expansion)
+
+
+def compile_tables(lark: Lark) -> None:
+    """Give ``lark``'s lark-cython parser the same LALR table and callbacks keyed by plain
+    strings and :class:`_Reduction` objects (identity hashing) instead of Lark's ``Rule`` and
+    ``Token`` objects; states, actions and callbacks are unchanged, so it parses the same
+    texts to the same results and raises the same errors in the same states."""
+    frontend = lark.parser
+    table = frontend.parser._parse_table
+    reductions: dict[Any, _Reduction] = {}
+    states = {
+        state: {
+            str.__str__(symbol): (
+                action,
+                arg if action is Shift else reductions.setdefault(arg, _Reduction(arg)),
+            )
+            for symbol, (action, arg) in actions.items()
+        }
+        for state, actions in table.states.items()
+    }
+    fast = copy.copy(table)
+    fast.states = states
+    callbacks = {
+        reductions.get(key, key) if not isinstance(key, str) else key: callback
+        for key, callback in frontend.parser_conf.callbacks.items()
+    }
+    frontend.parser._parse_table = fast
+    frontend.parser.parser = _Parser(fast, callbacks)
 
 
 #: The plugins that make ``Lark`` run on lark-cython, with the counting lexer.

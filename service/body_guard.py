@@ -11,7 +11,8 @@ For POST/PUT/PATCH with a body it answers, as a problem document:
   an integer of more than :data:`MAX_INTEGER_DIGITS` digits (which ``int()`` refuses). A number
   beyond the float range is left to the schema, which refuses it at its field (not finite).
 
-A body that passes is handed on unchanged (replayed from memory; it is at most the limit).
+A body that passes is handed on unchanged (replayed from memory; it is at most the limit),
+and left with its JSON value in the scope for a :class:`~.lean_route.LeanRoute`.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 
 from starlette.datastructures import Headers
 
+from .lean_route import BODY_KEY
 from .problems import problem_response
 
 Scope = MutableMapping[str, Any]
@@ -86,8 +88,12 @@ def _is_json(content_type: str) -> tuple[bool, str | None]:
     return ok, charset
 
 
-def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
-    """Why ``body`` is not strict UTF-8 JSON: ``(slug, detail, extensions)``; None when it is."""
+Failure = tuple[str, str, dict[str, Any]]
+
+
+def check_json_body(body: bytes) -> tuple[Failure | None, Any]:
+    """Why ``body`` is not strict UTF-8 JSON, ``(slug, detail, extensions)``, or None when it
+    is; and its JSON value (None when it is not JSON)."""
     try:
         text = body.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -95,9 +101,9 @@ def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
             "malformed-body",
             f"the body is not valid UTF-8: {error.reason} at byte {error.start}",
             {"position": error.start},
-        )
+        ), None
     try:
-        json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+        return None, json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
     except _NotJson as error:
         where = next(
             (m.start(1) for m in _CONSTANT.finditer(text) if m.group(1)), text.find(str(error))
@@ -108,7 +114,7 @@ def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
             f"{error} is not a JSON value (line {line}, column {column}); JSON has no "
             "NaN or Infinity: send a finite number, or null for an unbounded range end",
             {"line": line, "column": column, "position": where},
-        )
+        ), None
     except _BadNumber as error:
         literal, why = error.args
         # json.loads parses in order: the first number spelled so is the one it refused.
@@ -118,16 +124,15 @@ def check_json_body(body: bytes) -> tuple[str, str, dict[str, Any]] | None:
             "malformed-body",
             f"{why} at line {line}, column {column}; send a smaller number",
             {"line": line, "column": column, "position": where},
-        )
+        ), None
     except json.JSONDecodeError as error:
         return (
             "malformed-body",
             f"the body is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}",
             {"line": error.lineno, "column": error.colno, "position": error.pos},
-        )
+        ), None
     except RecursionError:
-        return ("malformed-body", "the JSON body nests too deeply", {})
-    return None
+        return ("malformed-body", "the JSON body nests too deeply", {}), None
 
 
 class BodyGuard:
@@ -184,13 +189,14 @@ class BodyGuard:
                     ),
                 )
                 return
-            failure = check_json_body(body)
+            failure, value = check_json_body(body)
             if failure is not None:
                 slug, detail, extensions = failure
                 await self._send(
                     scope, send, problem_response(path, slug, detail, extensions=extensions)
                 )
                 return
+            scope[BODY_KEY] = (body, value)  # for a lean route: no second decoding
 
         replayed = False
 

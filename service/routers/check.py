@@ -10,12 +10,13 @@ from symbolink.core import ConstraintSet
 from ..answers import CheckOut, check_answer, write_json
 from ..disconnect import cancelled_on_disconnect
 from ..errors import over_limit
+from ..lean_route import LeanRoute
 from ..models import CheckRequest, problem_responses
 from ..pipeline import sized_answer
 from ..rank import rank_work
 from ..services import ServicesDep
 
-router = APIRouter(prefix="/v1", tags=["plans"])
+router = APIRouter(prefix="/v1", tags=["plans"], route_class=LeanRoute)
 
 
 @router.post(

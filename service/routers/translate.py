@@ -6,11 +6,12 @@ from fastapi import APIRouter, Request, Response
 from symbolink.core import SymbolinkError
 
 from ..answers import TranslationOut
+from ..lean_route import LeanRoute, vetted_body
 from ..models import TranslateRequest, problem_responses
 from ..pipeline import sized_answer, translate
 from ..services import ServicesDep
 
-router = APIRouter(prefix="/v1", tags=["plans"])
+router = APIRouter(prefix="/v1", tags=["plans"], route_class=LeanRoute)
 
 
 @router.post(
@@ -29,7 +30,7 @@ async def translate_plan(body: TranslateRequest, request: Request, services: Ser
     """
     kb = services.state.require()
     settings = services.settings
-    raw = await request.body()
+    raw, _ = await vetted_body(request)
     key = (kb.digest, "translate", raw)
     cached = services.cache.get(key)
     if cached is not None:

@@ -105,3 +105,31 @@ def test_syntax_errors_expect_what_pure_python_lark_expects(text):
         problems.append(problem_of(caught.value, text, names))
     assert problems[0] == problems[1]
     assert problems[0].expected
+
+
+def test_a_parse_calls_no_python_equality_or_hash_of_larks_rules_and_tokens(monkeypatch):
+    """The parse loop's table is keyed by plain strings and identity-hashed reductions
+    (lalr_runtime.compile_tables): no Rule or Token method runs per reduction."""
+    import lark.grammar
+    import lark.lexer
+
+    compiled, _ = parser()  # built (its tables made) before the spies are in
+    calls: list[str] = []
+    for owner, name in [
+        (lark.grammar.Rule, "__eq__"),
+        (lark.grammar.Rule, "__hash__"),
+        (lark.grammar.Symbol, "__eq__"),
+        (lark.lexer.Token, "__eq__"),
+    ]:
+        real = getattr(owner, name)
+
+        def spy(*args, _real=real, _name=f"{owner.__name__}.{name}"):
+            calls.append(_name)
+            return _real(*args)
+
+        monkeypatch.setattr(owner, name, spy)
+    tree = compiled.parse((EXAMPLES / "pancake_designators.plan").read_text("utf-8"))
+    assert tree  # parsed, with the transformer's nodes
+    assert calls == []
+    with pytest.raises(GrammarError):  # errors still work them out from the same table
+        parse_text("(perform (an action (type push)")

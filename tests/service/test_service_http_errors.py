@@ -93,8 +93,8 @@ def test_nan_and_infinity_are_rejected_with_their_place(client, constant):
 
 
 def test_a_nan_inside_a_string_is_just_text():
-    assert check_json_body(b'{"text": "NaN Infinity"}') is None
-    slug, _, where = check_json_body(b'{"text": "NaN", "x": NaN}')
+    assert check_json_body(b'{"text": "NaN Infinity"}') == (None, {"text": "NaN Infinity"})
+    (slug, _, where), _ = check_json_body(b'{"text": "NaN", "x": NaN}')
     assert slug == "malformed-body"
     assert where["column"] == len('{"text": "NaN", "x": ') + 1
 
@@ -103,11 +103,12 @@ def test_an_integer_too_long_for_python_is_400_at_its_place():
     # Python's int() refuses more than 4300 digits; the same digits inside a string are text.
     digits = "7" * 4301
     body = f'{{"text": "{digits}",\n "x": [1, -{digits}]}}'.encode()
-    slug, detail, where = check_json_body(body)
+    (slug, detail, where), value = check_json_body(body)
+    assert value is None
     assert slug == "malformed-body"
     assert "4301 digits" in detail
     assert (where["line"], where["column"]) == (2, len(' "x": [1, ') + 1)
-    assert check_json_body(f'{{"x": {"7" * 4300}}}'.encode()) is None  # the limit itself
+    assert check_json_body(f'{{"x": {"7" * 4300}}}'.encode())[0] is None  # the limit itself
 
 
 def test_a_number_too_large_for_a_float_is_refused_by_the_schema(client):

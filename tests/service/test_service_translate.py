@@ -247,3 +247,31 @@ def test_an_uncached_translation_lexes_its_text_once_and_hops_to_the_pool_once(m
     assert bad.status_code == 422
     assert lexer.texts - texts == 1  # the syntax error's position comes from the same pass
     assert pool.in_flight == 0
+
+
+def test_an_uncached_translation_decodes_its_body_once_and_solves_no_dependencies(
+    make_client, monkeypatch
+):
+    """The lean route (service/lean_route.py): the body guard's JSON value is the one that is
+    validated; FastAPI's dependency solving runs for other routes only."""
+    import fastapi.routing
+    from symbolink.service import body_guard
+
+    client = make_client(translate_cache_size=0)
+    solved, decoded = [], []
+    real_solve, real_check = fastapi.routing.solve_dependencies, body_guard.check_json_body
+
+    async def solve(*args, **kwargs):
+        solved.append(1)
+        return await real_solve(*args, **kwargs)
+
+    monkeypatch.setattr(fastapi.routing, "solve_dependencies", solve)
+    monkeypatch.setattr(body_guard, "check_json_body", lambda b: decoded.append(1) or real_check(b))
+    monkeypatch.setattr(
+        "starlette.requests.Request.json", lambda *a: pytest.fail("the body decoded again")
+    )
+    response = client.post("/v1/translate", json={"text": PANCAKE_DESIGNATOR})
+    assert response.status_code == 200, response.text
+    assert (len(decoded), len(solved)) == (1, 0)
+    assert client.get("/v1/kb").status_code == 200
+    assert len(solved) == 1  # an ordinary route does solve its dependencies
