@@ -193,6 +193,15 @@ class LinkageConstraint:
         )
 
     # -- construction -------------------------------------------------------------------------
+    def with_source(self, source: ConstraintSource, priority: int) -> LinkageConstraint:
+        """The same ranges, weights and options with ``source`` as the only source and at
+        ``priority``; the read-only arrays are shared (they were checked when made)."""
+        copy = object.__new__(LinkageConstraint)
+        fields = copy.__dict__
+        fields.update(self.__dict__)
+        fields["sources"], fields["priority"] = (source,), priority
+        return copy
+
     @classmethod
     def free(cls, linkage: Linkage, tool: str, object: str, priority: int = 0) -> LinkageConstraint:
         """A constraint that constrains nothing (all axes free, weight 0)."""

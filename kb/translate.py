@@ -44,6 +44,7 @@ from symbolink.core.designator import NamedInstruction, Plan
 
 from .errors import TranslationError
 from .interpret import Context, interpret
+from .memo import memoised
 from .snapshot import KnowledgeBase, ObjectInfo, RuleTemplate
 
 
@@ -112,8 +113,18 @@ def translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConst
 
     Raises :class:`TranslationError` when a rule's axis is not on that linkage, an offset
     needs a size an object does not have, or the action's own rules contradict each other;
-    :class:`UnknownNameError` for an action or frame the KB does not know.
+    :class:`UnknownNameError` for an action or frame the KB does not know. Worked out once per
+    snapshot and (action, tool, object, hard) (:mod:`.memo`); the answer carries this
+    constraint as its source and its priority.
     """
+    key = (constraint.action, constraint.tool, constraint.object, constraint.hard)
+    known = memoised(kb, key, lambda: _translate(constraint, kb))
+    source = ConstraintSource(constraint, known.sources[0].rules)
+    return known.with_source(source, constraint.priority)
+
+
+def _translate(constraint: SymbolicConstraint, kb: KnowledgeBase) -> LinkageConstraint:
+    """:func:`translate`, worked out."""
     action = kb.action(constraint.action)
     named_tool = kb.object(constraint.tool)
     # the sizes of the part that acts (the blade of a spatula) count, under the tool's name

@@ -124,7 +124,8 @@ def _hard_flags(value: Any) -> Any:
     """Per axis 1 where the range is hard; None (left out) when no axis is."""
     if value is None or isinstance(value, list):
         return value
-    return [int(h) for h in value.tolist()] if value.any() else None
+    flags = value.tolist()  # six floats: Python's any() costs less than numpy's .any()
+    return [int(h) for h in flags] if any(flags) else None
 
 
 def _optional_numbers(value: Any) -> Any:
