@@ -45,7 +45,8 @@ def peak_depth(text: str) -> int:
 
 def check_depth(text: str, max_depth: int) -> None:
     """Raise Located at the first '(' that nests deeper than ``max_depth``."""
-    if peak_depth(text) <= max_depth:
+    # no deeper than there are '(' at all: most texts are decided by one count, in C
+    if text.count("(") <= max_depth or peak_depth(text) <= max_depth:
         return
     depth = 0
     for match in _SCAN_RE.finditer(text):
