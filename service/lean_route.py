@@ -36,7 +36,14 @@ async def vetted_body(request: Request) -> tuple[bytes, Any]:
     if vetted is not None:
         return vetted
     raw = await request.body()
-    return raw, json.loads(raw) if raw else None
+    try:
+        return raw, json.loads(raw) if raw else None
+    except ValueError as error:  # as FastAPI answers a body that is not JSON
+        where = getattr(error, "pos", 0)
+        raise RequestValidationError(
+            [{"type": "json_invalid", "loc": ("body", where), "msg": "JSON decode error"}],
+            body=raw,
+        ) from None
 
 
 class LeanRoute(APIRoute):

@@ -275,3 +275,32 @@ def test_an_uncached_translation_decodes_its_body_once_and_solves_no_dependencie
     assert (len(decoded), len(solved)) == (1, 0)
     assert client.get("/v1/kb").status_code == 200
     assert len(solved) == 1  # an ordinary route does solve its dependencies
+
+
+def test_a_lean_route_without_the_body_guard_still_answers_bad_json_with_a_422(kb):
+    """An app assembled without the body guard: the route reads and decodes the body itself."""
+    import warnings
+
+    from fastapi import FastAPI
+    from symbolink.service.app import create_app
+    from symbolink.service.problems import install_problem_handlers
+    from symbolink.service.routers import translate as translate_route
+    from symbolink.service.settings import Settings
+
+    with warnings.catch_warnings():  # starlette's note about httpx2
+        warnings.simplefilter("ignore")
+        from fastapi.testclient import TestClient
+
+    bare = FastAPI()
+    bare.state.services = create_app(Settings(), knowledge=kb).state.services
+    bare.state.services.state.install(kb, "startup")
+    bare.include_router(translate_route.router)
+    install_problem_handlers(bare)
+    with TestClient(bare) as client:
+        bad = client.post(
+            "/v1/translate", content=b"{", headers={"content-type": "application/json"}
+        )
+        good = client.post("/v1/translate", json={"text": PANCAKE_DESIGNATOR})
+    assert bad.status_code == 422, bad.text
+    assert bad.json()["errors"][0]["type"] == "json_invalid"
+    assert good.status_code == 200, good.text
