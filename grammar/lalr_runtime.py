@@ -4,7 +4,8 @@
 pure-Python Lark; lark-cython runs the parse loop and the basic lexer (one alternation of the
 grammar's terminals, in Lark's order) in C. Its tokens are ``lark_cython.Token`` (not a ``str``
 subclass: the text is ``token.value``). The transformer's callbacks still run in Python while the
-parser reduces.
+parser reduces. :func:`compile_tables` rekeys the table and callbacks so that the loop's lookups
+stay in C (Lark's ``Rule`` and ``Token`` keys compare and hash in Python).
 
 What differs from Lark is confined to errors: a lark-cython error carries its parser state, but
 its interactive parser cannot be stepped, and its basic lexer reports every terminal as allowed;

@@ -267,6 +267,7 @@ def test_a_repeated_constraint_is_worked_out_once_per_snapshot_with_its_own_sour
     monkeypatch.setattr(
         translate_module, "_translate", lambda c, k: worked.append(c.action) or real(c, k)
     )
+    kb = dataclasses.replace(kb)  # a snapshot of its own: other tests filled the session's memo
     first = translate(SymbolicConstraint("over", "spatula", "pancake", Mode.MOVE), kb)
     named = SymbolicConstraint("over", "spatula", "pancake", Mode.MOVE, name="again", priority=2)
     again = translate(named, kb)
