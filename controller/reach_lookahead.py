@@ -14,8 +14,12 @@ on the other bend, stops at a joint limit with the task's error unchanged (docs/
    important axis' range widened by ``inside`` × the completion tolerance, and each checked
    collision pair at least its damper's safety distance (less 0.5 mm). Starts: ``q_start``, the
    look-ahead's end, then ``starts`` uniform random configurations seeded by the options' seed
-   and the step's index. A start whose largest residual ends below ``(1 − inside) / 2`` × the
-   linear completion tolerance (so the goal is within 3/4 of the tolerance) gives a goal ``q_g``.
+   and the step's index; after their goals (if no lead of theirs completes the step) the
+   configurations of ``seeds(step, robot, scene, q_start)`` if set (a guess an application
+   may know, e.g. from a reach relaxation of its arm; their goals within ``seed_inside``
+   instead of ``inside``), each source giving at most ``leads`` goals. A start whose largest
+   residual ends below ``(1 − inside) / 2`` × the linear completion tolerance (so the goal is
+   within 3/4 of the tolerance) gives a goal ``q_g``.
 3. **Lead**: for each goal in turn (at most ``leads``), a look-ahead runs the :class:`JointLead`
    (a straight joint-space move from ``q_start`` to ``q_g``, each joint at most ``speed`` × its
    velocity limit, filtered by the joint bounds and collision dampers like every command; then
@@ -59,7 +63,13 @@ class Lookahead:
       tolerance (smaller = further inside the ranges);
     * ``speed``: the lead's joint speeds as a fraction (0–1] of the velocity limits;
     * ``evaluations``: at most this many residual evaluations per start;
-    * ``leads``: at most this many goals are tried (each by a look-ahead of its lead).
+    * ``leads``: at most this many goals are tried (each by a look-ahead of its lead);
+    * ``seeds``: None, or a function ``(step, robot, scene, q_start) → configurations [rad]``
+      whose results are the goal search's last starts (a module-level function, so that the
+      options can be sent to worker processes);
+    * ``seed_inside``: as ``inside``, for the goals from ``seeds`` (a goal the lead reaches to
+      within 1e-3 rad per joint completes the step if it is inside the full tolerance by more
+      than that; the relaxation's witnesses of the paper scene's unders use most of it).
     """
 
     horizon: float = 2.0
@@ -68,11 +78,14 @@ class Lookahead:
     speed: float = 0.3
     evaluations: int = 300
     leads: int = 3
+    seeds: Callable[..., list[np.ndarray]] | None = None
+    seed_inside: float = 0.9
 
     def __post_init__(self) -> None:
         checks = {
             "horizon": (self.horizon, 0, math.inf),
             "inside": (self.inside, 0, 1),
+            "seed_inside": (self.seed_inside, 0, 1),
             "speed": (self.speed, 0, 1),
         }
         for name, (value, lo, hi) in checks.items():
@@ -85,6 +98,8 @@ class Lookahead:
                 raise ControllerError(
                     f"lookahead {name} must be an integer >= {least}, got {value!r}"
                 )
+        if self.seeds is not None and not callable(self.seeds):
+            raise ControllerError(f"lookahead seeds must be callable or None, got {self.seeds!r}")
 
 
 def goal_residual(controller, robot: RobotModel, widen: tuple[float, float]):
@@ -220,14 +235,30 @@ def lead_goal(
     ]
     found = (1 - settings.inside) / 2 * options.completion_linear
     residual = goal_residual(searcher, robot, widen)
-    for led_count, goal in enumerate(
-        search_goals(residual, robot, starts, settings.evaluations, found)
+    context = (step, robot, scene, q_start)
+    for goals in (
+        search_goals(residual, robot, starts, settings.evaluations, found),
+        _seeded_goals(searcher, robot, settings, options, context),
     ):
-        if led_count == settings.leads:
-            break
-        move = float(np.max(np.abs(goal - q_start) / (settings.speed * robot.velocity_limit)))
-        led = replace(ahead, step_timeout=move + settings.horizon)
-        lead = JointLead(make(step, robot, scene, led), goal, settings.speed)
-        if loop(lead, step.name, q_start, led, quiet)[1]:
-            return goal
+        for led_count, goal in enumerate(goals):
+            if led_count == settings.leads:
+                break
+            move = float(np.max(np.abs(goal - q_start) / (settings.speed * robot.velocity_limit)))
+            led = replace(ahead, step_timeout=move + settings.horizon)
+            lead = JointLead(make(step, robot, scene, led), goal, settings.speed)
+            if loop(lead, step.name, q_start, led, quiet)[1]:
+                return goal
     return None
+
+
+def _seeded_goals(searcher, robot: RobotModel, settings: Lookahead, options, context):
+    """The goals from the starts ``settings.seeds(*context)`` (none without it), lazily, each
+    within ``seed_inside`` (and half the rest) of the completion tolerance."""
+    if settings.seeds is None:
+        return
+    seeded = [np.asarray(q, dtype=float) for q in settings.seeds(*context)]
+    inside = settings.seed_inside
+    widen = (inside * options.completion_linear, inside * options.completion_angular)
+    found = (1 - inside) / 2 * options.completion_linear
+    residual = goal_residual(searcher, robot, widen)
+    yield from search_goals(residual, robot, seeded, settings.evaluations, found)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from symbolink.core import Linkage
 
 from .protocol import PAPER_RESULTS, EvaluationConfig
+from .reach_relaxation import relaxation_seeds
 from .statistics import wilson_interval
 
 
@@ -160,9 +161,7 @@ class Evaluation:
                 "collisions": config.collisions,
                 "penetration_limit_m": config.penetration_limit,
                 "posture": None if config.posture is None else dataclasses.asdict(config.posture),
-                "lookahead": (
-                    None if config.lookahead is None else dataclasses.asdict(config.lookahead)
-                ),
+                "lookahead": _lookahead_wire(config.lookahead),
                 "tool": self.tool,
                 "linkage": self.linkage.value,
                 "pose_targets": targets[config.seed],
@@ -171,3 +170,13 @@ class Evaluation:
             **({"physics": self.physics_summary()} if config.physics else {}),
             "per_trial": [t.to_wire() for t in self.trials],
         }
+
+
+def _lookahead_wire(lookahead) -> dict | None:
+    """The look-ahead's parameters as run (seeds by name: ``with_relaxation`` adds them)."""
+    if lookahead is None:
+        return None
+    wire = {f.name: getattr(lookahead, f.name) for f in dataclasses.fields(lookahead)}
+    seeds = wire["seeds"] or relaxation_seeds
+    wire["seeds"] = f"{seeds.__module__}.{seeds.__qualname__}"
+    return wire

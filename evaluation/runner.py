@@ -34,6 +34,7 @@ from symbolink.core import ConstraintSet, Linkage, Translation
 
 from .baseline import pinned_step, relative_values
 from .protocol import STEP_NAMES, EvaluationConfig, EvaluationError
+from .reach_relaxation import with_relaxation
 from .results import Evaluation, TrialResult
 
 __all__ = ["Evaluation", "EvaluationConfig", "LocalPool", "TrialEngine", "TrialResult"]
@@ -90,7 +91,7 @@ def _options(config: EvaluationConfig, mode: str, seed: int, **extra) -> Executi
         collisions=config.collisions,
         seed=seed,
         posture=config.posture,
-        lookahead=config.lookahead,
+        lookahead=with_relaxation(config.lookahead),
         **extra,
     )
 

@@ -16,6 +16,12 @@ uniform random ones (seeded).
 prints one line per trial: seed, index, step, the best residual [m or rad], FOUND or none, the
 best configuration [deg]. Minutes per trial on a loaded 2-core machine.
 
+``--witness`` adds starts from the relaxation of ``evaluation/reach_relaxation.py``: if it
+proves the step out of reach the trial prints UNREACHABLE and is not searched; else the blade
+pose and elbow of its witness are solved for joint angles (least squares within the joint
+limits, from ``--witness-starts`` random starts) and those come first. ``--neighbours`` also
+starts from the configurations found on the trials listed before.
+
 ``--bound`` (under step only) instead proves unreachability where it can, without a search: the
 shoulder (A2's origin, fixed by A1) and the wrist centre (A6's origin, on A7's axis, so fixed in
 the blade's frame at ``t``) are at most ``R`` = the sum of the joint offsets A2→A6 apart (0.79 m).
@@ -41,6 +47,7 @@ from scipy.optimize import least_squares
 from symbolink.cli.common import bundled_plan, translate_file
 from symbolink.controller import ExecutionOptions, StepController, load_robot
 from symbolink.controller.reach_lookahead import goal_residual
+from symbolink.evaluation import reach_relaxation as relaxation
 from symbolink.evaluation.protocol import PAPER_BOX
 from symbolink.evaluation.runner import _moved
 from symbolink.evaluation.scenes import choose_scene, load_choice
@@ -62,8 +69,8 @@ def _trial(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(
             f"a trial is SEED,INDEX (e.g. 0,3), got {text!r}"
         ) from None
-    if seed < 0 or not 0 <= index < 10:
-        raise argparse.ArgumentTypeError(f"seed must be >= 0 and index in 0..9, got {text!r}")
+    if seed < 0 or not 0 <= index < 30:
+        raise argparse.ArgumentTypeError(f"seed must be >= 0 and index in 0..29, got {text!r}")
     return seed, index
 
 
@@ -73,18 +80,18 @@ def _residual(controller: StepController, robot, tolerance: float):
     return goal_residual(controller, robot, (tolerance * COMPLETION[0], tolerance * COMPLETION[1]))
 
 
-def search(seed: int, index: int, step: int, starts: int, tolerance: float):
-    """The best (residual, configuration) for step ``step`` of trial ``index`` of ``seed``."""
+def search(seed: int, index: int, step: int, starts: int, tolerance: float, first=()):
+    """The best (residual, configuration) for step ``step`` of trial ``index`` of ``seed``;
+    ``first``: configurations [rad] to start from before the known and the random ones."""
     translation = translate_file(bundled_plan(), argparse.Namespace(ontology=None))
-    robot, scene = load_choice(choose_scene("paper"), load_robot(None))
-    scene = _moved(scene, "oven", PAPER_BOX.sample(10, seed)[index])
+    robot, scene = trial_scene(seed, index, 30)
     controller = StepController(
         translation.steps[step], robot, scene, ExecutionOptions(rank_samples=0)
     )
     residual = _residual(controller, robot, tolerance)
     lower, upper = robot.q_lower, robot.q_upper
     rng = np.random.default_rng(0)
-    candidates = [np.radians(np.array(k, dtype=float)) for k in KNOWN]
+    candidates = list(first) + [np.radians(np.array(k, dtype=float)) for k in KNOWN]
     candidates += [rng.uniform(lower + 0.02, upper - 0.02) for _ in range(starts)]
     best = (np.inf, candidates[0])
     for q0 in candidates:
@@ -99,10 +106,16 @@ def search(seed: int, index: int, step: int, starts: int, tolerance: float):
     return best
 
 
+def trial_scene(seed: int, index: int, per_seed: int = 10):
+    """(mounted robot, scene with the oven moved) of trial ``index`` of ``seed`` (of
+    ``per_seed`` trials per seed: the first ten poses of a seed do not depend on it)."""
+    robot, scene = load_choice(choose_scene("paper"), load_robot(None))
+    return robot, _moved(scene, "oven", PAPER_BOX.sample(per_seed, seed)[index])
+
+
 def reach_bound(seed: int, index: int) -> tuple[float, float]:
     """(lower bound [m] on the shoulder–wrist distance the under step needs, the arm's R [m])."""
-    robot, scene = load_choice(choose_scene("paper"), load_robot(None))
-    scene = _moved(scene, "oven", PAPER_BOX.sample(10, seed)[index])
+    robot, scene = trial_scene(seed, index)
     model, data = robot.model, robot.model.createData()
     q = np.zeros(robot.nq)
     pin.forwardKinematics(model, data, q)
@@ -130,6 +143,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trials", nargs="+", type=_trial, required=True, metavar="SEED,INDEX")
     parser.add_argument("--starts", type=int, default=24, help="random starts (default 24)")
     parser.add_argument("--bound", action="store_true", help="under: the reach bound (docstring)")
+    parser.add_argument("--witness", action="store_true", help="start from reach_bound's witness")
+    parser.add_argument("--witness-starts", type=int, default=8, help="its IK starts (default 8)")
+    parser.add_argument("--neighbours", action="store_true", help="start from earlier trials'")
     parser.add_argument(
         "--tolerance", type=float, default=1.0, help="x the completion tolerance (default 1)"
     )
@@ -144,9 +160,25 @@ def main(argv: list[str] | None = None) -> int:
             verdict = "UNREACHABLE" if bound > arm else "possible"
             print(f"{seed} {index} under {bound:.4f} {arm:.4f} {verdict}", flush=True)
         return 0
+    solved: list[np.ndarray] = []
     for seed, index in args.trials:
-        cost, q = search(seed, index, step, args.starts, args.tolerance)
+        first = list(solved) if args.neighbours else []
+        if args.witness:
+            robot, scene = trial_scene(seed, index, 30)
+            arm = relaxation.arm_of(robot, scene)
+            centre = scene.object_pose("pancake").translation
+            proof, _, witness = relaxation.decide(arm, centre, args.step)
+            if proof == "UNREACHABLE":
+                print(f"{seed} {index} {args.step} - UNREACHABLE", flush=True)
+                continue
+            if witness is not None:
+                first = (
+                    relaxation.witness_starts(robot, scene, witness, args.witness_starts) + first
+                )
+        cost, q = search(seed, index, step, args.starts, args.tolerance, first)
         verdict = "FOUND" if cost < 1e-4 else "none"
+        if cost < 1e-4:
+            solved.append(q)
         degrees = np.round(np.degrees(q)).astype(int).tolist()
         print(f"{seed} {index} {args.step} {cost:.4f} {verdict} {degrees}", flush=True)
     return 0
