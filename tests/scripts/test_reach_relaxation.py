@@ -69,3 +69,25 @@ def test_it_proves_the_lowest_oven_under_unreachable_and_not_a_reached_one(bound
 def test_a_small_budget_is_undecided_not_a_proof(bound):
     arm, centre = bound.pancake_centre(0, 0)  # needs thousands of boxes
     assert bound.decide(arm, centre, "under", budget=5)[0] == "UNDECIDED"
+
+
+def test_the_relaxations_step_ranges_are_the_translated_plans():
+    """The proof restates the approach and under steps' accepted ranges (STEPS); they must be
+    the ones the bundled ontology gives the bundled plan, or the proof is about another task."""
+    import argparse
+
+    from symbolink.cli.common import bundled_plan, translate_file
+    from symbolink.evaluation.reach_relaxation import STEPS
+
+    translation = translate_file(bundled_plan(), argparse.Namespace(ontology=None))
+    where = {"distance": "pancake", "height": "pancake", "pitch": "oven"}
+    where |= {"roll": "world", "yaw": "world"}
+    for step in translation.steps[:2]:
+        stated = dict(
+            zip(("distance", "height", "pitch", "roll", "yaw"), STEPS[step.name], strict=True)
+        )
+        for axis, (lower, upper) in stated.items():
+            (constraint,) = [c for c in step.constraints if c.object == where[axis]]
+            assert constraint.is_weighted(axis), (step.name, axis)
+            got = constraint.position_range(axis)
+            assert (got.lo, got.hi) == pytest.approx((lower, upper)), (step.name, axis)
