@@ -67,7 +67,7 @@ def main() -> int:
     for fn in functions.values():
         for q in warm:
             fn(q)
-    series, cpu = interleaved(functions, timed)
+    series, cpu = interleaved(functions, timed, previous=warm[-1])
     stats = {name: percentiles(values) for name, values in series.items()}
     cpu_stats = {name: percentiles(values) for name, values in cpu.items()}
     print(f"A/B against {args.baseline}: {SAMPLES} configurations, median / p99 / p99.9 µs")

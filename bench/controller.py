@@ -18,11 +18,14 @@ chains weight five rows), its default configuration and velocity limits, damping
 Timing: ``time.perf_counter_ns`` per call, after warm-up, with the garbage collector frozen
 and disabled during sampling (as a real-time loop would), on the machine ``make bench`` runs
 on; the five series are interleaved in blocks of 100 configurations (each in order), so that
-a shared machine's load falls on all of them alike. Both of ours check collisions (the
-default): coal's distances of the pairs the broad phase flags among ``collision_pairs``,
-dampers where a pair is close, the look-ahead near a shape. ``qp_us``: the QP mode
-(lexicographic QP through daqp, hard bounds and dampers) on the same configurations;
-``ours_no_collisions_us``: the DLS mode with ``collisions=False`` (the kernel alone).
+a shared machine's load falls on all of them alike, and before its block each series repeats
+its last configuration once, untimed (so that no timed call is the first after the other
+series' 400 calls: a control loop runs its cycle cycle after cycle; ``interleaved``).
+Both of ours check collisions (the default): coal's distances of the pairs the broad phase
+flags among ``collision_pairs``, dampers where a pair is close, the look-ahead near a shape.
+``qp_us``: the QP mode (lexicographic QP through daqp, hard bounds and dampers) on the same
+configurations; ``ours_no_collisions_us``: the DLS mode with ``collisions=False``
+(the kernel alone).
 ``mink_us``: one step of mink (``mink==1.3.0``, ``solver="daqp"``, the same damping) on the
 same arm compiled by MuJoCo's URDF importer from the bundled URDF (its forward kinematics equal
 Pinocchio's; visuals discarded, fixed links kept as bodies): ``configuration.update(q)`` and
@@ -109,16 +112,19 @@ def visited_configurations(controller: StepController, robot, q_start, count: in
     return out[:count]
 
 
-def time_calls(fn, arguments, cpu: np.ndarray | None = None) -> np.ndarray:
+def time_calls(fn, arguments, cpu: np.ndarray | None = None, settle=None) -> np.ndarray:
     """Wall time [µs] of ``fn`` on each argument; ``cpu`` (same length), if given, receives the
     calling thread's CPU time [µs] of each call (``time.thread_time_ns``, read outside the wall
-    clock's window, so that it adds nothing to the wall figure)."""
+    clock's window, so that it adds nothing to the wall figure). ``settle`` ``(call,
+    argument)``: one untimed call after the collector's pass, before the timed ones."""
     clock, thread_clock = time.perf_counter_ns, time.thread_time_ns
     out = np.empty(len(arguments))
     gc.collect()
     gc.freeze()
     gc.disable()
     try:
+        if settle is not None:
+            settle[0](settle[1])
         for i, argument in enumerate(arguments):
             if cpu is not None:
                 cpu_start = thread_clock()
@@ -134,20 +140,44 @@ def time_calls(fn, arguments, cpu: np.ndarray | None = None) -> np.ndarray:
 
 
 def interleaved(
-    functions: dict, arguments, block: int = BLOCK
+    functions: dict, arguments, block: int = BLOCK, previous=None, settle: dict | None = None
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Each function timed on every argument, in blocks of ``block`` arguments taken in turn
     (function A on block 1, B on block 1, …, A on block 2, …), so that a shared machine's load
     falls on all of them alike; each function still sees the arguments in order. Wall times
-    and thread CPU times [µs] per function."""
+    and thread CPU times [µs] per function.
+
+    Before its block (after :func:`time_calls`' collector pass), each function is called once
+    more, untimed, on the argument it saw last (``previous`` before the first block: the last
+    warm-up argument), through ``settle[name]`` where given (the same function, its side
+    counters kept): without it, the first timed call of every block came right after the
+    collector's pass over every object and the other functions' 4 × ``block`` calls, with cold
+    caches, and those 1 % of the samples made most of the p99 (bench/_controller_tail.py: 65 %
+    of the slowest 1 % of ours by CPU time were such first calls). A control loop calls its
+    controller cycle after cycle; the call repeats the controller's last state (the same
+    configuration again)."""
     out = {name: np.empty(len(arguments)) for name in functions}
     cpu = {name: np.empty(len(arguments)) for name in functions}
+    settle = settle or {}
     for start in range(0, len(arguments), block):
         chunk = arguments[start : start + block]
         stop = start + len(chunk)
+        last = arguments[start - 1] if start else previous
         for name, fn in functions.items():
-            out[name][start:stop] = time_calls(fn, chunk, cpu[name][start:stop])
+            again = None if last is None else (settle.get(name, fn), last)
+            out[name][start:stop] = time_calls(fn, chunk, cpu[name][start:stop], again)
     return out, cpu
+
+
+def _uncounted(fn, failures: list[int]):
+    """``fn`` without adding to its ``failures`` counter (an untimed call)."""
+
+    def call(q):
+        count = failures[0]
+        fn(q)
+        failures[0] = count
+
+    return call
 
 
 def measure(robot, scene, step, timed, warm):
@@ -174,7 +204,8 @@ def measure(robot, scene, step, timed, warm):
         for q in warm:
             fn(q)
     pink_failures[0] = mink_failures[0] = 0
-    series, cpu = interleaved(functions, timed)
+    settle = {"pink": _uncounted(pink, pink_failures), "mink": _uncounted(mink, mink_failures)}
+    series, cpu = interleaved(functions, timed, previous=warm[-1], settle=settle)
     counts["cpu"] = cpu
     counts["pink_failures"], counts["mink_failures"] = pink_failures[0], mink_failures[0]
     configuration.update(final)
