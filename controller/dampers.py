@@ -123,13 +123,14 @@ class CollisionDampers:
             self.queries += self.size
         else:  # the broad phase (compiled): moved += R |q − last|, due where moved >= slack
             due = due_pairs(self.pair_reach, q, last, self._moved, self._slack).tolist()
-            if due:
-                geometry, geometry_data = self._geometry, self._geometry_data
-                pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
-                compute, distances = pin.computeDistance, self.distances
-                for i in due:
-                    distances[i] = compute(geometry, geometry_data, i).min_distance
-                self.queries += len(due)
+            if not due:  # no distance changed: the active pairs and slacks are the last ones
+                return self.distances
+            geometry, geometry_data = self._geometry, self._geometry_data
+            pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
+            compute, distances = pin.computeDistance, self.distances
+            for i in due:
+                distances[i] = compute(geometry, geometry_data, i).min_distance
+            self.queries += len(due)
         self._active = active_pairs(self.distances, self._activation, self._slack)
         self._active_count = self._active.shape[0]
         if q is None:
@@ -176,11 +177,21 @@ class CollisionDampers:
         configuration ``q + dt q̇`` [rad] are in the buffers (``near_pairs``, :meth:`screen`)."""
         if not count:
             return 1.0
-        pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
         model, data, trial_q = self._model, self._trial_data, self._trial_q
         geometry, trial, compute = self._geometry, self._trial_geometry, pin.computeDistance
-        alpha = 1.0
-        for _ in range(5):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
+        alpha, tests = 1.0, 5  # α = 1, ½, …, 1/16
+        if count == 1:  # the common case: one pair, its first test without lists
+            pair, floor = int(self._near[0]), float(self._floors[0])
+            pin.forwardKinematics(model, data, trial_q)
+            pin.updateGeometryPlacements(model, data, geometry, trial)
+            self.queries += 1
+            if compute(geometry, trial, pair).min_distance >= floor:
+                return 1.0
+            pairs, floors, alpha, tests = [pair], [floor], 0.5, 4
+            trial_q = q + (alpha * dt) * qdot
+        else:
+            pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
+        for _ in range(tests):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
             pin.forwardKinematics(model, data, trial_q)
             pin.updateGeometryPlacements(model, data, geometry, trial)
             after = [compute(geometry, trial, i).min_distance for i in pairs]
