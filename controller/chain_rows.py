@@ -66,6 +66,21 @@ class ChainRows:
         self._tool_jacobian = np.zeros((len(self._frame_ids), 6, nq))
         self.forces: list[np.ndarray | None] = [None] * len(chains)
 
+    @property
+    def frame_ids(self) -> tuple[int, ...]:
+        """The tool frames (Pinocchio frame ids), in the order of :attr:`tool_pose`."""
+        return self._frame_ids
+
+    @property
+    def tool_pose(self) -> np.ndarray:
+        """(frames, 4, 4): each tool frame's pose at the last evaluation (updated in place)."""
+        return self._tool_pose
+
+    @property
+    def tool_jacobian(self) -> np.ndarray:
+        """(frames, 6, nq): each tool frame's ``LOCAL_WORLD_ALIGNED`` Jacobian, the same way."""
+        return self._tool_jacobian
+
     # -- one evaluation ---------------------------------------------------------------------------
     def evaluate(self, q: np.ndarray, fast: bool) -> None:
         """Kinematics at ``q`` [rad] (checked by the caller), then every chain's rows."""

@@ -47,6 +47,7 @@ from .damper_kernel import (
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 from .projection import damped_command
 from .shape_reach import shape_reach, support_masks
+from .tool_motion import no_tool_terms
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -79,6 +80,8 @@ class CollisionDampers:
         self.pair_reach = np.array([shapes[i] + shapes[j] for i, j in pair_ids]).reshape(
             self.size, model.nv
         )
+        #: the look-ahead's tool-frame bound's terms (:func:`.tool_motion.tool_terms`; none yet)
+        self.tools = no_tool_terms(self.size, model.nv)
         #: [m] per pair, the largest approach in one cycle of ``dt`` [s] at the velocity limits;
         #: a damper row is set up for every pair closer than d_i plus this, so that no pair can
         #: pass from outside the rows into a penetration between two cycles
@@ -168,7 +171,7 @@ class CollisionDampers:
             approach = self.approach_bound(qdot)
         count = near_pairs(
             self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE, q, qdot,
-            self._near, self._floors, self._trial_q,
+            self._near, self._floors, self._trial_q, self.tools,
         )  # fmt: skip
         return self.trial_fraction(q, qdot, dt, count)
 
@@ -209,7 +212,7 @@ class CollisionDampers:
         return screen(
             self._active, self.pair_reach, qdot, self.distances, self._safety,
             self._gain_per_span, dt, PENETRATION_TOLERANCE, q, self._approach, self._near,
-            self._floors, self._trial_q,
+            self._floors, self._trial_q, self.tools,
         )  # fmt: skip
 
     def damped(
@@ -225,16 +228,14 @@ class CollisionDampers:
         the joint bounds' terms, ``slack`` [m/s]); the witness points from this cycle's coal
         results, the joint Jacobians from ``data``."""
         self._witnesses(self._active)
+        buffers = (self._near, self._floors, self._trial_q, self._approach, self.tools)
         return damped_command(
             qdot,
             (self._normals, self._points, data.J, self._masks, self._static_second),
             self._active,
             (self.distances, self._safety, self._gain_per_span, self.pair_reach),
-            q,
-            limits,
-            slack,
-            (dt, PENETRATION_TOLERANCE, self._near, self._floors, self._trial_q, self._approach),
-        )
+            q, limits, slack, (dt, PENETRATION_TOLERANCE, *buffers),
+        )  # fmt: skip
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""

@@ -107,15 +107,15 @@ def damped_command(
     q: np.ndarray,
     limits: tuple[np.ndarray, np.ndarray, np.ndarray, float],
     slack: float,
-    look_ahead: tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    look_ahead: tuple,
 ) -> tuple[np.ndarray, int, int]:
     """The dampers' part of the DLS cycle once some row might be violated, in one call: the
     ``active`` pairs' ``h`` (:func:`.damper_kernel.damper_limits` of ``pair_terms`` =
     (distances, safety, gain_per_span, pair_reach)) and rows ``G``
     (:func:`.damper_kernel.damper_rows` of ``witnesses`` = (normals, points, joint
     Jacobians, masks, static_second)), then :func:`damper_projection`. ``(x, outcome, near)``:
-    when projected, ``approach`` (last of ``look_ahead`` = (dt [s], tolerance [m], near,
-    floors, trial, approach)) is :func:`.damper_kernel.approach_into` of x and ``near`` its
+    when projected, ``approach`` (of ``look_ahead`` = (dt [s], tolerance [m], near, floors,
+    trial, approach, tools)) is :func:`.damper_kernel.approach_into` of x and ``near`` its
     :func:`.damper_kernel.near_pairs` count; else ``near`` is 0 and nothing is written."""
     distances, safety, gain_per_span, pair_reach = pair_terms
     normals, points, jacobian, masks, static_second = witnesses
@@ -124,7 +124,7 @@ def damped_command(
     x, outcome = damper_projection(qdot, G, h, pair_reach, active, q, limits, slack)
     if outcome != PROJECTED:
         return x, outcome, 0
-    dt, tolerance, near, floors, trial, approach = look_ahead
+    dt, tolerance, near, floors, trial, approach, tools = look_ahead
     approach_into(pair_reach, x, approach)
-    count = near_pairs(distances, safety, approach, dt, tolerance, q, x, near, floors, trial)
+    count = near_pairs(distances, safety, approach, dt, tolerance, q, x, near, floors, trial, tools)
     return x, outcome, count

@@ -36,6 +36,7 @@ from .scene import Scene
 from .step_reports import chain_reports, rank_findings
 from .step_setup import build_chains, contact_pairs, priority_levels, spring_pairs
 from .task import ChainState
+from .tool_motion import tool_terms
 
 _FLOAT64 = np.dtype(np.float64)  # numpy's dtype objects of the builtin types are singletons
 
@@ -110,6 +111,13 @@ class StepController:
             spring_pairs(step, scene),
             fast=fast,
         )
+        dampers = self.safety.dampers
+        if dampers is not None:  # the tool frames' motion bounds the look-ahead (.tool_motion)
+            rows = self.rows
+            dampers.tools = tool_terms(
+                self.model, dampers.collisions.geometry, rows.frame_ids, rows.tool_pose,
+                rows.tool_jacobian,
+            )  # fmt: skip
 
     # -- one cycle ------------------------------------------------------------------------------
     def _checked(self, q: np.ndarray) -> np.ndarray:

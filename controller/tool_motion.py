@@ -1,0 +1,111 @@
+"""A tighter one-cycle approach bound for the look-ahead, from the tool frames' own velocities.
+
+The look-ahead (:meth:`.CollisionDampers.safe_fraction`) queries coal at ``q + dt q̇`` for every
+pair whose approach bound over the cycle, ``R_p |q̇| dt`` (the broad phase's per-joint reaches
+summed, so that no joint's motion may cancel another's), reaches its margin
+``max(d − d_s, 0) + 1e-6`` [m] to the floor. For a pair whose first shape is rigidly attached to
+one of the step's tool frames (whose pose ``(R_f, o_f)`` and Jacobian, ``(v_o; ω) = J_f q̇`` in
+``LOCAL_WORLD_ALIGNED``, every cycle has computed already) and whose second shape is fixed (a
+scene object), and on an arm of revolute joints only, a second rigorous bound on how far any
+point x of the shape moves in one cycle, ``Δq = q̇ dt``:
+
+    |Δx| <= (|v_o + ω × R_f c| + |ω| ρ) dt + 1.5 (L·|q̇|) (Σ_j |q̇_j|) dt²
+
+with ``(c, ρ)`` the shape's bounding sphere (centre in the frame's coordinates, radius [m]) and
+``L`` [m] the shape's per-joint reaches (:func:`.shape_reach.shape_reach`). The first term is the
+motion at q's velocity; the second bounds how much that velocity changes along the straight
+path ``q + s Δq``: the Jacobian column ``u_j = a_j × (x − c_j)`` of joint j changes at a rate of
+at most ``2 L_j Σ|Δq| + L·|Δq|`` (its axis ``a_j`` turns with the joints before it; ``x − c_j``
+turns with them and moves with the joints from j on), so ``|Δx − J_x Δq| <= ½ Σ_j |Δq_j| (2 L_j
+Σ|Δq| + L·|Δq|) = 1.5 (L·|Δq|) Σ|Δq|``. The distance to a fixed shape changes by no more than
+``|Δx|``, so a pair whose margin exceeds either bound cannot end the cycle below its floor and is
+not queried: the look-ahead's outcome is the same, without the trial kinematics and coal call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from .jit import kernel
+from .shape_reach import shape_reach
+
+
+def tool_terms(
+    model: pin.Model,
+    geometry: pin.GeometryModel,
+    frame_ids: tuple[int, ...],
+    poses: np.ndarray,
+    jacobians: np.ndarray,
+) -> tuple:
+    """The terms of :func:`tool_approach` per checked pair of ``geometry`` (the dampers'
+    :attr:`.CollisionDampers.tools`): ``(slots, centres, radii, first_reach, poses,
+    jacobians)``. ``slots[p]`` the tool frame (index into ``frame_ids``, whose poses (k, 4, 4)
+    and ``LOCAL_WORLD_ALIGNED`` Jacobians (k, 6, nv) ``poses`` and ``jacobians`` hold, updated
+    in place by the caller at every cycle's q) that carries pair p's first shape, -1 where the
+    bound does not apply (shape 2 moves, no tool frame on shape 1's joint, or a joint other
+    than revolute); ``first_reach`` (pairs, nv) [m] the first shapes' reaches."""
+    pairs = geometry.collisionPairs
+    size = len(pairs)
+    first_reach = shape_reach(model, geometry)[[pair.first for pair in pairs]]
+    slots = np.full(size, -1, dtype=np.intp)
+    centres, radii = np.zeros((size, 3)), np.zeros(size)
+    revolute = all(
+        model.joints[j].shortname().startswith("JointModelR") for j in range(1, model.njoints)
+    )
+    for p, pair in enumerate(pairs if revolute else ()):
+        item = geometry.geometryObjects[pair.first]
+        if geometry.geometryObjects[pair.second].parentJoint != 0 or item.parentJoint == 0:
+            continue  # shape 2 moves, or shape 1 does not
+        for slot, frame_id in enumerate(frame_ids):
+            frame = model.frames[frame_id]
+            if frame.parentJoint == item.parentJoint:
+                shape = item.geometry
+                shape.computeLocalAABB()
+                centre = item.placement.act(np.asarray(shape.aabb_center))  # joint coordinates
+                centres[p] = frame.placement.actInv(centre)
+                radii[p] = float(shape.aabb_radius)
+                slots[p] = slot
+                break
+    first_reach = np.ascontiguousarray(first_reach.reshape(size, model.nv))
+    return slots, centres, radii, first_reach, poses, jacobians
+
+
+def no_tool_terms(size: int, nv: int) -> tuple:
+    """:func:`tool_terms` where no pair has a tool frame (the bound is never used)."""
+    slots = np.full(size, -1, dtype=np.intp)
+    return (
+        slots, np.zeros((size, 3)), np.zeros(size), np.zeros((size, nv)),
+        np.zeros((0, 4, 4)), np.zeros((0, 6, nv)),
+    )  # fmt: skip
+
+
+@kernel
+def tool_approach(pair: int, tools: tuple, qdot: np.ndarray, dt: float) -> float:
+    """[m/s]: pair ``pair``'s first shape moves by at most this times ``dt`` [s] in one cycle of
+    ``qdot`` [rad/s] (module docstring; ``tools`` from :func:`tool_terms`); inf where the
+    bound does not apply."""
+    slots, centres, radii, reach, poses, jacobians = tools
+    slot = slots[pair]
+    if slot < 0:
+        return np.inf
+    jacobian, pose = jacobians[slot], poses[slot]
+    v = np.zeros(6)
+    moved, total = 0.0, 0.0
+    for j in range(qdot.shape[0]):
+        rate = qdot[j]
+        for e in range(6):
+            v[e] += jacobian[e, j] * rate
+        moved += reach[pair, j] * abs(rate)
+        total += abs(rate)
+    c = np.zeros(3)  # R_f c: the centre's offset from the frame's origin, world axes [m]
+    for i in range(3):
+        c[i] = pose[i, 0] * centres[pair, 0] + pose[i, 1] * centres[pair, 1]
+        c[i] += pose[i, 2] * centres[pair, 2]
+    ux = v[0] + v[4] * c[2] - v[5] * c[1]  # v_o + ω × R_f c
+    uy = v[1] + v[5] * c[0] - v[3] * c[2]
+    uz = v[2] + v[3] * c[1] - v[4] * c[0]
+    spin = math.sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5])
+    return math.sqrt(ux * ux + uy * uy + uz * uz) + spin * radii[pair] + 1.5 * moved * total * dt
