@@ -116,20 +116,23 @@ def near_pairs(
     near: np.ndarray,
     floors: np.ndarray,
     trial: np.ndarray,
-    tools: tuple,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
 ) -> int:
     """How many pairs have ``max(d − d_s, 0) + tolerance <= approach · dt`` [m] and, where
-    ``tools`` (:func:`.tool_motion.tool_terms`) gives one and ``d >= 0``, ``<=`` the tool
-    frame's bound :func:`.tool_motion.tool_approach` ``· dt`` too (only these can end a cycle
-    of ``dt`` [s] below ``min(d, d_s) − tolerance``): their indices written into ``near``,
-    those floors ``min(d, d_s) − tolerance`` [m] into ``floors`` and, when there is one, the
-    configuration one full cycle ahead ``q + dt · q̇`` [rad] into ``trial``."""
+    ``table``, ``poses``, ``jacobians`` (:func:`.tool_motion.tool_terms`) give one and
+    ``d >= 0``, ``<=`` the tool frame's bound :func:`.tool_motion.tool_approach` ``· dt`` too
+    (only these can end a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``): their
+    indices written into ``near``, those floors ``min(d, d_s) − tolerance`` [m] into
+    ``floors`` and, when there is one, the configuration one full cycle ahead ``q + dt · q̇``
+    [rad] into ``trial``."""
     n = distances.shape[0]
     count = 0
     for p in range(n):
         margin = max(distances[p] - safety[p], 0.0) + tolerance
         if margin <= approach[p] * dt and (
-            distances[p] < 0.0 or margin <= tool_approach(p, tools, qdot, dt) * dt
+            distances[p] < 0.0 or margin <= tool_approach(p, table, poses, jacobians, qdot, dt) * dt
         ):
             near[count] = p
             floors[count] = min(distances[p], safety[p]) - tolerance
@@ -195,12 +198,14 @@ def screen(
     near: np.ndarray,
     floors: np.ndarray,
     trial: np.ndarray,
-    tools: tuple,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
 ) -> tuple[int, int]:
     """The DLS command's first look at the dampers, in one call: ``approach`` set to
     :func:`approach_into` of ``qdot``; how many ``active`` pairs it might violate (approach
     above their ``h``, as :func:`needed_pairs`), and :func:`near_pairs`' count for it (cycle
-    ``dt`` [s], ``tolerance`` [m], at ``q`` [rad], ``tools``; writing ``near``, ``floors``,
+    ``dt`` [s], ``tolerance`` [m], at ``q`` [rad], the tool terms; writing ``near``, ``floors``,
     ``trial``)."""
     approach_into(pair_reach, qdot, approach)
     needed = 0
@@ -209,6 +214,7 @@ def screen(
         if approach[p] > damper_limit(distances[p], safety[p], gain_per_span[p]):
             needed += 1
     count = near_pairs(
-        distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial, tools
-    )
+        distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial, table, poses,
+        jacobians,
+    )  # fmt: skip
     return needed, count

@@ -171,7 +171,7 @@ class CollisionDampers:
             approach = self.approach_bound(qdot)
         count = near_pairs(
             self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE, q, qdot,
-            self._near, self._floors, self._trial_q, self.tools,
+            self._near, self._floors, self._trial_q, *self.tools,
         )  # fmt: skip
         return self.trial_fraction(q, qdot, dt, count)
 
@@ -212,7 +212,7 @@ class CollisionDampers:
         return screen(
             self._active, self.pair_reach, qdot, self.distances, self._safety,
             self._gain_per_span, dt, PENETRATION_TOLERANCE, q, self._approach, self._near,
-            self._floors, self._trial_q, self.tools,
+            self._floors, self._trial_q, *self.tools,
         )  # fmt: skip
 
     def damped(
@@ -228,13 +228,11 @@ class CollisionDampers:
         the joint bounds' terms, ``slack`` [m/s]); the witness points from this cycle's coal
         results, the joint Jacobians from ``data``."""
         self._witnesses(self._active)
-        buffers = (self._near, self._floors, self._trial_q, self._approach, self.tools)
         return damped_command(
-            qdot,
-            (self._normals, self._points, data.J, self._masks, self._static_second),
-            self._active,
-            (self.distances, self._safety, self._gain_per_span, self.pair_reach),
-            q, limits, slack, (dt, PENETRATION_TOLERANCE, *buffers),
+            qdot, self._normals, self._points, data.J, self._masks, self._static_second,
+            self._active, self.distances, self._safety, self._gain_per_span, self.pair_reach,
+            q, *limits, slack, dt, PENETRATION_TOLERANCE, self._near, self._floors,
+            self._trial_q, self._approach, *self.tools,
         )  # fmt: skip
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:

@@ -101,30 +101,51 @@ def damper_projection(
 @kernel
 def damped_command(
     qdot: np.ndarray,
-    witnesses: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    normals: np.ndarray,
+    points: np.ndarray,
+    jacobian: np.ndarray,
+    masks: np.ndarray,
+    static_second: np.ndarray,
     active: np.ndarray,
-    pair_terms: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    distances: np.ndarray,
+    safety: np.ndarray,
+    gain_per_span: np.ndarray,
+    pair_reach: np.ndarray,
     q: np.ndarray,
-    limits: tuple[np.ndarray, np.ndarray, np.ndarray, float],
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    v_max: np.ndarray,
+    inverse_dt: float,
     slack: float,
-    look_ahead: tuple,
+    dt: float,
+    tolerance: float,
+    near: np.ndarray,
+    floors: np.ndarray,
+    trial: np.ndarray,
+    approach: np.ndarray,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
 ) -> tuple[np.ndarray, int, int]:
-    """The dampers' part of the DLS cycle once some row might be violated, in one call: the
-    ``active`` pairs' ``h`` (:func:`.damper_kernel.damper_limits` of ``pair_terms`` =
-    (distances, safety, gain_per_span, pair_reach)) and rows ``G``
-    (:func:`.damper_kernel.damper_rows` of ``witnesses`` = (normals, points, joint
-    Jacobians, masks, static_second)), then :func:`damper_projection`. ``(x, outcome, near)``:
-    when projected, ``approach`` (of ``look_ahead`` = (dt [s], tolerance [m], near, floors,
-    trial, approach, tools)) is :func:`.damper_kernel.approach_into` of x and ``near`` its
-    :func:`.damper_kernel.near_pairs` count; else ``near`` is 0 and nothing is written."""
-    distances, safety, gain_per_span, pair_reach = pair_terms
-    normals, points, jacobian, masks, static_second = witnesses
+    """The dampers' part of the DLS cycle once some row might be violated, in one call (its
+    arguments flat: a tuple costs the dispatcher about 1 µs to type): the ``active`` pairs'
+    ``h`` (:func:`.damper_kernel.damper_limits`) and rows ``G``
+    (:func:`.damper_kernel.damper_rows` of the witnesses ``normals``, ``points``, the joint
+    Jacobians, ``masks``, ``static_second``), then :func:`damper_projection` (joint bounds'
+    terms q_lo, q_hi [rad], v_max [rad/s], 1/dt [1/s]). ``(x, outcome, near)``: when projected,
+    ``approach`` is :func:`.damper_kernel.approach_into` of x and ``near`` its
+    :func:`.damper_kernel.near_pairs` count (cycle ``dt`` [s], ``tolerance`` [m], writing
+    ``near``, ``floors``, ``trial``; the tool terms ``table``, ``poses``, ``jacobians``); else
+    ``near`` is 0 and nothing is written."""
     h = damper_limits(active, distances, safety, gain_per_span)
     G = damper_rows(normals, points, jacobian, masks, active, static_second)
+    limits = (q_lower, q_upper, v_max, inverse_dt)
     x, outcome = damper_projection(qdot, G, h, pair_reach, active, q, limits, slack)
     if outcome != PROJECTED:
         return x, outcome, 0
-    dt, tolerance, near, floors, trial, approach, tools = look_ahead
     approach_into(pair_reach, x, approach)
-    count = near_pairs(distances, safety, approach, dt, tolerance, q, x, near, floors, trial, tools)
+    count = near_pairs(
+        distances, safety, approach, dt, tolerance, q, x, near, floors, trial, table, poses,
+        jacobians,
+    )  # fmt: skip
     return x, outcome, count

@@ -32,6 +32,10 @@ import pinocchio as pin
 from .jit import kernel
 from .shape_reach import shape_reach
 
+#: columns of the per-pair table of :func:`tool_terms`: the tool frame's slot (-1: none), the
+#: bounding sphere's centre in that frame [m], its radius [m], then the first shape's reaches
+SLOT, CENTRE, RADIUS, REACH = 0, 1, 4, 5
+
 
 def tool_terms(
     model: pin.Model,
@@ -39,19 +43,18 @@ def tool_terms(
     frame_ids: tuple[int, ...],
     poses: np.ndarray,
     jacobians: np.ndarray,
-) -> tuple:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The terms of :func:`tool_approach` per checked pair of ``geometry`` (the dampers'
-    :attr:`.CollisionDampers.tools`): ``(slots, centres, radii, first_reach, poses,
-    jacobians)``. ``slots[p]`` the tool frame (index into ``frame_ids``, whose poses (k, 4, 4)
-    and ``LOCAL_WORLD_ALIGNED`` Jacobians (k, 6, nv) ``poses`` and ``jacobians`` hold, updated
-    in place by the caller at every cycle's q) that carries pair p's first shape, -1 where the
-    bound does not apply (shape 2 moves, no tool frame on shape 1's joint, or a joint other
-    than revolute); ``first_reach`` (pairs, nv) [m] the first shapes' reaches."""
+    :attr:`.CollisionDampers.tools`): ``(table, poses, jacobians)``, ``table`` (pairs, 5 + nv)
+    with the columns ``SLOT`` … ``REACH``: the tool frame (index into ``frame_ids``, whose poses
+    (k, 4, 4) and ``LOCAL_WORLD_ALIGNED`` Jacobians (k, 6, nv) ``poses`` and ``jacobians`` hold,
+    updated in place by the caller at every cycle's q) that carries pair p's first shape, -1
+    where the bound does not apply (shape 2 moves, no tool frame on shape 1's joint, or a
+    joint other than revolute); the shape's bounding sphere; its reaches [m]."""
     pairs = geometry.collisionPairs
-    size = len(pairs)
-    first_reach = shape_reach(model, geometry)[[pair.first for pair in pairs]]
-    slots = np.full(size, -1, dtype=np.intp)
-    centres, radii = np.zeros((size, 3)), np.zeros(size)
+    table = np.zeros((len(pairs), REACH + model.nv))
+    table[:, SLOT] = -1.0
+    table[:, REACH:] = shape_reach(model, geometry)[[pair.first for pair in pairs]]
     revolute = all(
         model.joints[j].shortname().startswith("JointModelR") for j in range(1, model.njoints)
     )
@@ -65,30 +68,33 @@ def tool_terms(
                 shape = item.geometry
                 shape.computeLocalAABB()
                 centre = item.placement.act(np.asarray(shape.aabb_center))  # joint coordinates
-                centres[p] = frame.placement.actInv(centre)
-                radii[p] = float(shape.aabb_radius)
-                slots[p] = slot
+                table[p, CENTRE : CENTRE + 3] = frame.placement.actInv(centre)
+                table[p, RADIUS] = float(shape.aabb_radius)
+                table[p, SLOT] = slot
                 break
-    first_reach = np.ascontiguousarray(first_reach.reshape(size, model.nv))
-    return slots, centres, radii, first_reach, poses, jacobians
+    return table, poses, jacobians
 
 
-def no_tool_terms(size: int, nv: int) -> tuple:
+def no_tool_terms(size: int, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`tool_terms` where no pair has a tool frame (the bound is never used)."""
-    slots = np.full(size, -1, dtype=np.intp)
-    return (
-        slots, np.zeros((size, 3)), np.zeros(size), np.zeros((size, nv)),
-        np.zeros((0, 4, 4)), np.zeros((0, 6, nv)),
-    )  # fmt: skip
+    table = np.zeros((size, REACH + nv))
+    table[:, SLOT] = -1.0
+    return table, np.zeros((0, 4, 4)), np.zeros((0, 6, nv))
 
 
 @kernel
-def tool_approach(pair: int, tools: tuple, qdot: np.ndarray, dt: float) -> float:
+def tool_approach(
+    pair: int,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
+    qdot: np.ndarray,
+    dt: float,
+) -> float:
     """[m/s]: pair ``pair``'s first shape moves by at most this times ``dt`` [s] in one cycle of
-    ``qdot`` [rad/s] (module docstring; ``tools`` from :func:`tool_terms`); inf where the
-    bound does not apply."""
-    slots, centres, radii, reach, poses, jacobians = tools
-    slot = slots[pair]
+    ``qdot`` [rad/s] (module docstring; ``table``, ``poses``, ``jacobians`` from
+    :func:`tool_terms`); inf where the bound does not apply."""
+    slot = int(table[pair, SLOT])
     if slot < 0:
         return np.inf
     jacobian, pose = jacobians[slot], poses[slot]
@@ -98,14 +104,15 @@ def tool_approach(pair: int, tools: tuple, qdot: np.ndarray, dt: float) -> float
         rate = qdot[j]
         for e in range(6):
             v[e] += jacobian[e, j] * rate
-        moved += reach[pair, j] * abs(rate)
+        moved += table[pair, REACH + j] * abs(rate)
         total += abs(rate)
     c = np.zeros(3)  # R_f c: the centre's offset from the frame's origin, world axes [m]
     for i in range(3):
-        c[i] = pose[i, 0] * centres[pair, 0] + pose[i, 1] * centres[pair, 1]
-        c[i] += pose[i, 2] * centres[pair, 2]
+        for k in range(3):
+            c[i] += pose[i, k] * table[pair, CENTRE + k]
     ux = v[0] + v[4] * c[2] - v[5] * c[1]  # v_o + ω × R_f c
     uy = v[1] + v[5] * c[0] - v[3] * c[2]
     uz = v[2] + v[3] * c[1] - v[4] * c[0]
     spin = math.sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5])
-    return math.sqrt(ux * ux + uy * uy + uz * uz) + spin * radii[pair] + 1.5 * moved * total * dt
+    speed = math.sqrt(ux * ux + uy * uy + uz * uz) + spin * table[pair, RADIUS]
+    return speed + 1.5 * moved * total * dt

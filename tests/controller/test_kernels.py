@@ -108,7 +108,7 @@ def test_screen_counts_the_needed_pairs_and_the_look_ahead_pairs_in_one_call():
         trial = np.zeros(nv)
         needed, count = screen(
             active, reach, qdot, distances, safety, gain_per_span, dt, tolerance, q, approach,
-            near, floors, trial, no_tool_terms(n, nv),
+            near, floors, trial, *no_tool_terms(n, nv),
         )  # fmt: skip
         expected = approach_bounds(reach, qdot)
         np.testing.assert_array_equal(approach, expected)

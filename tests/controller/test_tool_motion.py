@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pinocchio as pin
 from symbolink.controller import StepController
-from symbolink.controller.tool_motion import no_tool_terms, tool_approach
+from symbolink.controller.tool_motion import SLOT, no_tool_terms, tool_approach
 from symbolink.core import ConstraintSet, Linkage, Mode
 
 
@@ -35,7 +35,7 @@ def test_the_bound_holds_the_blade_corners_motion_and_is_tighter_than_the_reach(
     controller = StepController(make_pancake_steps()[0], robot, scene)
     dampers = controller.safety.dampers
     geometry = dampers.collisions.geometry
-    slots = dampers.tools[0]
+    slots = dampers.tools[0][:, SLOT]
     pairs = [p for p in range(dampers.size) if slots[p] >= 0]
     blade = [p for p in pairs if geometry.geometryObjects[geometry.collisionPairs[p].first].name
              == "spatula.blade_0"]  # fmt: skip
@@ -55,7 +55,7 @@ def test_the_bound_holds_the_blade_corners_motion_and_is_tighter_than_the_reach(
                 - _placed(robot, geometry, q, first, corners),
                 axis=1,
             ).max()
-            bound = tool_approach(p, dampers.tools, qdot, dt) * dt
+            bound = tool_approach(p, *dampers.tools, qdot, dt) * dt
             assert moved <= bound + 1e-12
             if dt == 0.005 and scale == 1.0:
                 tighter += bound < dampers.pair_reach[p] @ np.abs(qdot) * dt
@@ -66,7 +66,7 @@ def test_the_bound_holds_the_blade_corners_motion_and_is_tighter_than_the_reach(
 def test_without_tool_frames_the_bound_is_not_used():
     """``no_tool_terms``: every pair's bound is inf (the look-ahead keeps R |q̇| alone)."""
     tools = no_tool_terms(3, 7)
-    assert all(tool_approach(p, tools, np.ones(7), 0.005) == np.inf for p in range(3))
+    assert all(tool_approach(p, *tools, np.ones(7), 0.005) == np.inf for p in range(3))
 
 
 def _approach_next_to_the_pancake(chain):
