@@ -15,6 +15,10 @@ import numpy as np
 from .jit import kernel
 from .tool_motion import tool_approach
 
+#: [m/s] a tool frame's speed bound must stay below a damper's h by this to prove its row
+#: (more than the rounding of the row's own product)
+TOOL_SLACK = 1e-12
+
 
 @kernel
 def due_pairs(
@@ -204,14 +208,20 @@ def screen(
 ) -> tuple[int, int]:
     """The DLS command's first look at the dampers, in one call: ``approach`` set to
     :func:`approach_into` of ``qdot``; how many ``active`` pairs it might violate (approach
-    above their ``h``, as :func:`needed_pairs`), and :func:`near_pairs`' count for it (cycle
-    ``dt`` [s], ``tolerance`` [m], at ``q`` [rad], the tool terms; writing ``near``, ``floors``,
-    ``trial``)."""
+    above their ``h``, as :func:`needed_pairs`, and, for a pair on a tool frame, its shape's
+    speed bound :func:`.tool_motion.tool_approach` at ``dt`` = 0 above ``h`` less
+    :data:`TOOL_SLACK`: the row's ``|G q̇| = |n · v_p1|`` is no larger), and :func:`near_pairs`'
+    count for it (cycle ``dt`` [s], ``tolerance`` [m], at ``q`` [rad], the tool terms; writing
+    ``near``, ``floors``, ``trial``). 0 needed: every row of the rows :func:`needed_pairs` picks
+    holds (``damped_command`` would return it unchanged)."""
     approach_into(pair_reach, qdot, approach)
     needed = 0
     for i in range(active.shape[0]):
         p = active[i]
-        if approach[p] > damper_limit(distances[p], safety[p], gain_per_span[p]):
+        h = damper_limit(distances[p], safety[p], gain_per_span[p])
+        if approach[p] > h and not (
+            tool_approach(p, table, poses, jacobians, qdot, 0.0) <= h - TOOL_SLACK
+        ):
             needed += 1
     count = near_pairs(
         distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial, table, poses,

@@ -85,11 +85,21 @@ def _approach_next_to_the_pancake(chain):
 def test_the_look_ahead_queries_fewer_pairs_with_the_same_commands(robot, scene, make_chain):
     """Along executions from perturbed starts of a step that brings the blade close above the
     oven, the DLS commands with the tool-frame bound equal those without it (bit for bit),
-    with fewer look-ahead queries."""
+    with fewer look-ahead queries and fewer cycles that fetch witness points and check the
+    damper rows (the tool's speed bound proves them)."""
     step = _approach_next_to_the_pancake(make_chain)
     with_bound = StepController(step, robot, scene)
     without = StepController(step, robot, scene)
     without.safety.dampers.tools = no_tool_terms(without.safety.dampers.size, robot.nq)
+    checks = {}
+    for name, controller in (("with", with_bound), ("without", without)):
+        dampers, checks[name] = controller.safety.dampers, [0]
+
+        def counted(*args, damped=dampers.damped, count=checks[name]):
+            count[0] += 1
+            return damped(*args)
+
+        dampers.damped = counted
     dt = with_bound.options.dt
     rng = np.random.default_rng(0)
     for _ in range(3):
@@ -100,3 +110,4 @@ def test_the_look_ahead_queries_fewer_pairs_with_the_same_commands(robot, scene,
             np.testing.assert_array_equal(a, b)
             q = np.clip(q + dt * a, robot.q_lower, robot.q_upper)
     assert with_bound.safety.dampers.queries < without.safety.dampers.queries
+    assert checks["with"][0] < checks["without"][0]
