@@ -20,6 +20,9 @@ turns with them and moves with the joints from j on), so ``|Δx − J_x Δq| <= 
 Σ|Δq| + L·|Δq|) = 1.5 (L·|Δq|) Σ|Δq|``. The distance to a fixed shape changes by no more than
 ``|Δx|``, so a pair whose margin exceeds either bound cannot end the cycle below its floor and is
 not queried: the look-ahead's outcome is the same, without the trial kinematics and coal call.
+At ``dt`` = 0 the bound is the shape's speed, which bounds its damper row ``|G q̇| = |n · v_p1|``
+whatever coal's witness point: ``damper_kernel.screen`` counts such a row as one the command
+might violate only if the speed reaches its ``h``.
 """
 
 from __future__ import annotations
