@@ -13,6 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 from .jit import kernel
+from .tool_motion import tool_approach
+
+#: [m/s] a tool frame's speed bound must stay below a damper's h by this to prove its row
+#: (more than the rounding of the row's own product)
+TOOL_SLACK = 1e-12
 
 
 @kernel
@@ -115,15 +120,24 @@ def near_pairs(
     near: np.ndarray,
     floors: np.ndarray,
     trial: np.ndarray,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
 ) -> int:
-    """How many pairs have ``max(d − d_s, 0) + tolerance <= approach · dt`` [m] (only these can
-    end a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``): their indices written into
-    ``near``, those floors ``min(d, d_s) − tolerance`` [m] into ``floors`` and, when there is
-    one, the configuration one full cycle ahead ``q + dt · q̇`` [rad] into ``trial``."""
+    """How many pairs have ``max(d − d_s, 0) + tolerance <= approach · dt`` [m] and, where
+    ``table``, ``poses``, ``jacobians`` (:func:`.tool_motion.tool_terms`) give one and
+    ``d >= 0``, ``<=`` the tool frame's bound :func:`.tool_motion.tool_approach` ``· dt`` too
+    (only these can end a cycle of ``dt`` [s] below ``min(d, d_s) − tolerance``): their
+    indices written into ``near``, those floors ``min(d, d_s) − tolerance`` [m] into
+    ``floors`` and, when there is one, the configuration one full cycle ahead ``q + dt · q̇``
+    [rad] into ``trial``."""
     n = distances.shape[0]
     count = 0
     for p in range(n):
-        if max(distances[p] - safety[p], 0.0) + tolerance <= approach[p] * dt:
+        margin = max(distances[p] - safety[p], 0.0) + tolerance
+        if margin <= approach[p] * dt and (
+            distances[p] < 0.0 or margin <= tool_approach(p, table, poses, jacobians, qdot, dt) * dt
+        ):
             near[count] = p
             floors[count] = min(distances[p], safety[p]) - tolerance
             count += 1
@@ -188,16 +202,29 @@ def screen(
     near: np.ndarray,
     floors: np.ndarray,
     trial: np.ndarray,
+    table: np.ndarray,
+    poses: np.ndarray,
+    jacobians: np.ndarray,
 ) -> tuple[int, int]:
     """The DLS command's first look at the dampers, in one call: ``approach`` set to
     :func:`approach_into` of ``qdot``; how many ``active`` pairs it might violate (approach
-    above their ``h``, as :func:`needed_pairs`), and :func:`near_pairs`' count for it (cycle
-    ``dt`` [s], ``tolerance`` [m], at ``q`` [rad]; writing ``near``, ``floors``, ``trial``)."""
+    above their ``h``, as :func:`needed_pairs`, and, for a pair on a tool frame, its shape's
+    speed bound :func:`.tool_motion.tool_approach` at ``dt`` = 0 above ``h`` less
+    :data:`TOOL_SLACK`: the row's ``|G q̇| = |n · v_p1|`` is no larger), and :func:`near_pairs`'
+    count for it (cycle ``dt`` [s], ``tolerance`` [m], at ``q`` [rad], the tool terms; writing
+    ``near``, ``floors``, ``trial``). 0 needed: every row of the rows :func:`needed_pairs` picks
+    holds (``damped_command`` would return it unchanged)."""
     approach_into(pair_reach, qdot, approach)
     needed = 0
     for i in range(active.shape[0]):
         p = active[i]
-        if approach[p] > damper_limit(distances[p], safety[p], gain_per_span[p]):
+        h = damper_limit(distances[p], safety[p], gain_per_span[p])
+        if approach[p] > h and not (
+            tool_approach(p, table, poses, jacobians, qdot, 0.0) <= h - TOOL_SLACK
+        ):
             needed += 1
-    count = near_pairs(distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial)
+    count = near_pairs(
+        distances, safety, approach, dt, tolerance, q, qdot, near, floors, trial, table, poses,
+        jacobians,
+    )  # fmt: skip
     return needed, count

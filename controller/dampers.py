@@ -47,6 +47,7 @@ from .damper_kernel import (
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 from .projection import damped_command
 from .shape_reach import shape_reach, support_masks
+from .tool_motion import no_tool_terms
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -79,6 +80,8 @@ class CollisionDampers:
         self.pair_reach = np.array([shapes[i] + shapes[j] for i, j in pair_ids]).reshape(
             self.size, model.nv
         )
+        #: the look-ahead's tool-frame bound's terms (:func:`.tool_motion.tool_terms`; none yet)
+        self.tools = no_tool_terms(self.size, model.nv)
         #: [m] per pair, the largest approach in one cycle of ``dt`` [s] at the velocity limits;
         #: a damper row is set up for every pair closer than d_i plus this, so that no pair can
         #: pass from outside the rows into a penetration between two cycles
@@ -123,13 +126,14 @@ class CollisionDampers:
             self.queries += self.size
         else:  # the broad phase (compiled): moved += R |q − last|, due where moved >= slack
             due = due_pairs(self.pair_reach, q, last, self._moved, self._slack).tolist()
-            if due:
-                geometry, geometry_data = self._geometry, self._geometry_data
-                pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
-                compute, distances = pin.computeDistance, self.distances
-                for i in due:
-                    distances[i] = compute(geometry, geometry_data, i).min_distance
-                self.queries += len(due)
+            if not due:  # no distance changed: the active pairs and slacks are the last ones
+                return self.distances
+            geometry, geometry_data = self._geometry, self._geometry_data
+            pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
+            compute, distances = pin.computeDistance, self.distances
+            for i in due:
+                distances[i] = compute(geometry, geometry_data, i).min_distance
+            self.queries += len(due)
         self._active = active_pairs(self.distances, self._activation, self._slack)
         self._active_count = self._active.shape[0]
         if q is None:
@@ -167,7 +171,7 @@ class CollisionDampers:
             approach = self.approach_bound(qdot)
         count = near_pairs(
             self.distances, self._safety, approach, dt, PENETRATION_TOLERANCE, q, qdot,
-            self._near, self._floors, self._trial_q,
+            self._near, self._floors, self._trial_q, *self.tools,
         )  # fmt: skip
         return self.trial_fraction(q, qdot, dt, count)
 
@@ -176,11 +180,21 @@ class CollisionDampers:
         configuration ``q + dt q̇`` [rad] are in the buffers (``near_pairs``, :meth:`screen`)."""
         if not count:
             return 1.0
-        pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
         model, data, trial_q = self._model, self._trial_data, self._trial_q
         geometry, trial, compute = self._geometry, self._trial_geometry, pin.computeDistance
-        alpha = 1.0
-        for _ in range(5):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
+        alpha, tests = 1.0, 5  # α = 1, ½, …, 1/16
+        if count == 1:  # the common case: one pair, its first test without lists
+            pair, floor = int(self._near[0]), float(self._floors[0])
+            pin.forwardKinematics(model, data, trial_q)
+            pin.updateGeometryPlacements(model, data, geometry, trial)
+            self.queries += 1
+            if compute(geometry, trial, pair).min_distance >= floor:
+                return 1.0
+            pairs, floors, alpha, tests = [pair], [floor], 0.5, 4
+            trial_q = q + (alpha * dt) * qdot
+        else:
+            pairs, floors = self._near[:count].tolist(), self._floors[:count].tolist()
+        for _ in range(tests):  # trial_q = q + α dt q̇ (α = 1: set by near_pairs)
             pin.forwardKinematics(model, data, trial_q)
             pin.updateGeometryPlacements(model, data, geometry, trial)
             after = [compute(geometry, trial, i).min_distance for i in pairs]
@@ -198,7 +212,7 @@ class CollisionDampers:
         return screen(
             self._active, self.pair_reach, qdot, self.distances, self._safety,
             self._gain_per_span, dt, PENETRATION_TOLERANCE, q, self._approach, self._near,
-            self._floors, self._trial_q,
+            self._floors, self._trial_q, *self.tools,
         )  # fmt: skip
 
     def damped(
@@ -215,15 +229,11 @@ class CollisionDampers:
         results, the joint Jacobians from ``data``."""
         self._witnesses(self._active)
         return damped_command(
-            qdot,
-            (self._normals, self._points, data.J, self._masks, self._static_second),
-            self._active,
-            (self.distances, self._safety, self._gain_per_span, self.pair_reach),
-            q,
-            limits,
-            slack,
-            (dt, PENETRATION_TOLERANCE, self._near, self._floors, self._trial_q, self._approach),
-        )
+            qdot, self._normals, self._points, data.J, self._masks, self._static_second,
+            self._active, self.distances, self._safety, self._gain_per_span, self.pair_reach,
+            q, *limits, slack, dt, PENETRATION_TOLERANCE, self._near, self._floors,
+            self._trial_q, self._approach, *self.tools,
+        )  # fmt: skip
 
     def approach_bound(self, qdot: np.ndarray) -> np.ndarray:
         """[m/s] per pair: its two shapes approach no faster than this under ``qdot``."""
