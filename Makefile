@@ -89,6 +89,8 @@ figures: $(STAMP)
 		--seed 0 --seeds 1 --trials 30 --lookahead --json docs/results/table1_lookahead_30.json
 	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --box 0.6,0.6,0.6 \
 		--controller both --trials 8 --lookahead --json docs/results/table1_cube_lookahead.json
+	$(BIN)/symbolink evaluate --jobs 0 --no-progress --scene paper --sweep --trials 8 --lookahead \
+		--json docs/results/mount_sweep_lookahead.json
 	# the physics comparison of the paper's plan and the one written for physics (seed 0, 8 trials)
 	$(PHYSICS_RUN) --json docs/results/physics_paper_plan_seed0.json
 	$(PHYSICS_RUN) --plan examples/pancake_physical.plan --json docs/results/physics_physical_plan_seed0.json
