@@ -23,11 +23,8 @@ per-configuration costs) and, last, a JSON line.
 from __future__ import annotations
 
 import argparse
-import gc
 import json
-import resource
 import sys
-import time
 from collections import Counter
 
 import numpy as np
@@ -121,32 +118,6 @@ def label(record: dict) -> str:
     return "/".join(parts)
 
 
-def time_faults(fn, arguments, cpu: np.ndarray, faults: np.ndarray, settle=None) -> np.ndarray:
-    """:func:`controller.time_calls` that also counts each call's minor page faults (read,
-    like the CPU time, outside the wall clock's window)."""
-    clock, thread_clock = time.perf_counter_ns, time.thread_time_ns
-    usage, who = resource.getrusage, resource.RUSAGE_THREAD
-    out = np.empty(len(arguments))
-    gc.collect()
-    gc.freeze()
-    gc.disable()
-    try:
-        if settle is not None:
-            fn(settle)
-        for i, argument in enumerate(arguments):
-            before = usage(who).ru_minflt
-            cpu_start = thread_clock()
-            start = clock()
-            fn(argument)
-            out[i] = (clock() - start) / 1000.0
-            cpu[i] = (thread_clock() - cpu_start) / 1000.0
-            faults[i] = usage(who).ru_minflt - before
-    finally:
-        gc.enable()
-        gc.unfreeze()
-    return out
-
-
 def timing(step, robot, scene, warm, timed, repeats: int, interleave: bool, settle: bool):
     """Wall and CPU time [µs] (repeats, configurations) of the DLS cycle, fresh controller
     each repeat; with ``interleave`` the bench's other series run in blocks between ours."""
@@ -171,8 +142,12 @@ def timing(step, robot, scene, warm, timed, repeats: int, interleave: bool, sett
             chunk = timed[start : start + block]
             stop = start + len(chunk)
             again = (timed[start - 1] if start else warm[-1]) if settle else None
-            wall[r, start:stop] = time_faults(
-                ours, chunk, cpu[r, start:stop], faults[r, start:stop], again
+            wall[r, start:stop] = time_calls(
+                ours,
+                chunk,
+                cpu[r, start:stop],
+                None if again is None else (ours, again),
+                faults[r, start:stop],
             )
             for fn in others.values():
                 time_calls(fn, chunk, np.empty(len(chunk)), None if again is None else (fn, again))

@@ -44,6 +44,7 @@ from __future__ import annotations
 import gc
 import json
 import math
+import resource
 import sys
 import time
 
@@ -112,11 +113,15 @@ def visited_configurations(controller: StepController, robot, q_start, count: in
     return out[:count]
 
 
-def time_calls(fn, arguments, cpu: np.ndarray | None = None, settle=None) -> np.ndarray:
+def time_calls(
+    fn, arguments, cpu: np.ndarray | None = None, settle=None, faults: np.ndarray | None = None
+) -> np.ndarray:
     """Wall time [µs] of ``fn`` on each argument; ``cpu`` (same length), if given, receives the
     calling thread's CPU time [µs] of each call (``time.thread_time_ns``, read outside the wall
     clock's window, so that it adds nothing to the wall figure). ``settle`` ``(call,
-    argument)``: one untimed call after the collector's pass, before the timed ones."""
+    argument)``: one untimed call after the collector's pass, before the timed ones.
+    ``faults`` (same length), if given, receives each call's minor page faults (the thread's
+    ``getrusage``, also read outside the wall clock's window)."""
     clock, thread_clock = time.perf_counter_ns, time.thread_time_ns
     out = np.empty(len(arguments))
     gc.collect()
@@ -126,6 +131,8 @@ def time_calls(fn, arguments, cpu: np.ndarray | None = None, settle=None) -> np.
         if settle is not None:
             settle[0](settle[1])
         for i, argument in enumerate(arguments):
+            if faults is not None:
+                faults_before = resource.getrusage(resource.RUSAGE_THREAD).ru_minflt
             if cpu is not None:
                 cpu_start = thread_clock()
             start = clock()
@@ -133,6 +140,8 @@ def time_calls(fn, arguments, cpu: np.ndarray | None = None, settle=None) -> np.
             out[i] = (clock() - start) / 1000.0
             if cpu is not None:
                 cpu[i] = (thread_clock() - cpu_start) / 1000.0
+            if faults is not None:
+                faults[i] = resource.getrusage(resource.RUSAGE_THREAD).ru_minflt - faults_before
     finally:
         gc.enable()
         gc.unfreeze()
