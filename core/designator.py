@@ -8,7 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .quick_init import quick_init
 
+
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Span:
     """Where a node came from: 1-based line and column of its first and last character."""
@@ -22,6 +25,7 @@ class Span:
 NO_SPAN = Span(0, 0, 0, 0)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Symbol:
     """A bare word such as ``spatula`` or ``object-part`` (hyphens kept as written)."""
@@ -30,12 +34,14 @@ class Symbol:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Number:
     value: float
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class String:
     """A quoted string, quotes removed and escapes resolved."""
@@ -44,6 +50,7 @@ class String:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Variable:
     """A logic variable such as ``?loc`` (``name`` without the question mark)."""
@@ -52,6 +59,7 @@ class Variable:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Binding:
     """``?loc = (a location ...)``: a variable bound to a value where it is written."""
@@ -61,6 +69,7 @@ class Binding:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Property:
     """``(key value ...)`` inside a designator, e.g. ``(type push)`` or ``(under pancake)``.
@@ -79,6 +88,7 @@ class Property:
         return self.values[0] if len(self.values) == 1 else None
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Designator:
     """``(an action ...)``, ``(a motion ...)``, ``(an object ...)``, ``(a location ...)``, ...
@@ -97,6 +107,7 @@ class Designator:
         return next((p for p in self.properties if p.key == key), None)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Form:
     """Any other list: ``(and ...)``, ``(pose spatula ?loc)``, ``(succeeds ...)``."""
@@ -106,6 +117,7 @@ class Form:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class DataList:
     """A list that does not start with a symbol: ``(?x ?y 0)``, ``((0.5 -0.5 1.5) (0 0 0 1))``,
@@ -115,6 +127,7 @@ class DataList:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Perform:
     """``(perform (an action ...))``: the instruction a planner hands to the executive."""
@@ -123,6 +136,7 @@ class Perform:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Triple:
     """The paper's compact constraint ``('move under', 'spatula', 'pancake')``.
@@ -154,6 +168,7 @@ Node = (
 Instruction = Perform | Designator | Triple
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class NamedInstruction:
     """One instruction of a step.
@@ -172,6 +187,7 @@ class NamedInstruction:
     hard: bool = field(default=False, kw_only=True)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Step:
     """A named set of instructions executed together; complete when all hold."""
@@ -181,6 +197,7 @@ class Step:
     span: Span = field(default=NO_SPAN, compare=False)
 
 
+@quick_init
 @dataclass(frozen=True, slots=True)
 class Plan:
     """An ordered sequence of steps, with an optional context such as the tool in hand.

@@ -69,8 +69,11 @@ class TerminalNames:
 
     def allowed(self, error: UnexpectedCharacters) -> set[str]:
         """The terminals the parser's state takes where no terminal matched (what Lark's
-        contextual lexer reports)."""
+        contextual lexer reports). The one-pass lexer raises its error before the parser
+        has its state, which the parser then leaves on the error's interactive parser."""
         state = error.state
+        if state is None:
+            state = getattr(error.interactive_parser, "parser_state", None)
         if state is None:  # lexing on its own
             return set(error.allowed or ())
         takes = state.parse_conf.parse_table.states[state.position]

@@ -1,14 +1,15 @@
-"""The designator parser's LALR runtime: lark-cython, Lark's parser and lexer compiled.
+"""The designator parser's LALR runtime: lark-cython's compiled loop fed by the one-pass lexer.
 
 ``Lark(..., _plugins=PLUGINS)`` reads the same grammar file and builds the same LALR table as
-pure-Python Lark; lark-cython runs the parse loop and the basic lexer (one alternation of the
-grammar's terminals, in Lark's order) in C. Its tokens are ``lark_cython.Token`` (not a ``str``
-subclass: the text is ``token.value``). The transformer's callbacks still run in Python while the
-parser reduces. :func:`compile_tables` rekeys the table and callbacks so that the loop's lookups
-stay in C (Lark's ``Rule`` and ``Token`` keys compare and hash in Python).
+pure-Python Lark; lark-cython runs the parse loop in C, and :mod:`.one_pass_lexer` reads the text
+(the grammar's terminals, one alternation in Lark's order) in one pass before it. Tokens are
+``lark_cython.Token`` (not a ``str`` subclass: the text is ``token.value``). The transformer's
+callbacks still run in Python while the parser reduces. :func:`compile_tables` rekeys the table
+and callbacks so that the loop's lookups stay in C (Lark's ``Rule`` and ``Token`` keys compare
+and hash in Python).
 
 What differs from Lark is confined to errors: a lark-cython error carries its parser state, but
-its interactive parser cannot be stepped, and its basic lexer reports every terminal as allowed;
+its interactive parser cannot be stepped, and the basic lexer reports every terminal as allowed;
 ``_lark_errors`` works both out from that state with Lark's own code, so messages, positions
 and expected sets are those of pure-Python Lark with its contextual lexer.
 """
@@ -23,24 +24,9 @@ from lark.parsers.lalr_analysis import Shift
 from lark_cython import Token, plugins
 from lark_cython.lark_cython import _Parser
 
+from .one_pass_lexer import OnePassLexer, TokenThread
+
 __all__ = ["PLUGINS", "Token", "compile_tables"]
-
-_BasicLexer = plugins["BasicLexer"]
-
-
-class CountingLexer(_BasicLexer):
-    """lark-cython's basic lexer, counting the texts it is given (``texts``), for tests that
-    count passes (each text is read once); not atomic across threads, so exact only for
-    requests one at a time."""
-
-    def __init__(self, conf) -> None:
-        super().__init__(conf)
-        self.texts = 0
-
-    def make_lexer_state(self, text: str):
-        """A new lexing state for ``text`` (once per parse)."""
-        self.texts += 1
-        return super().make_lexer_state(text)
 
 
 class _Origin:
@@ -95,5 +81,5 @@ def compile_tables(lark: Lark) -> None:
     frontend.parser.parser = _Parser(fast, callbacks)
 
 
-#: The plugins that make ``Lark`` run on lark-cython, with the counting lexer.
-PLUGINS = {**plugins, "BasicLexer": CountingLexer}
+#: The plugins that make ``Lark`` run on lark-cython's LALR loop, fed by the one-pass lexer.
+PLUGINS = {**plugins, "BasicLexer": OnePassLexer, "LexerThread": TokenThread}

@@ -1,7 +1,7 @@
 """Read designator or plan text: ``parse_text`` and ``parse_file``.
 
 Order of work: size limit, parenthesis-depth pre-scan, one LALR pass that builds the nodes
-(its lexer, :mod:`.fast_lexer`, reads the text once), then the plan reader. Every problem
+(its lexer, :mod:`.one_pass_lexer`, reads the text once), then the plan reader. Every problem
 leaves as a :class:`GrammarError` with the source, line, column, the line's text and what was
 expected; lark's exceptions are converted here only.
 """

@@ -1,4 +1,5 @@
-"""The compiled lexer (lark-cython): pure-Python Lark's tokens, positions and errors."""
+"""The one-pass lexer (grammar/one_pass_lexer.py): pure-Python Lark's tokens, positions and
+errors."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import pytest
 from lark import Lark
 from symbolink.grammar import GrammarError, parse_text
 from symbolink.grammar.designator import parser
-from symbolink.grammar.lalr_runtime import CountingLexer
+from symbolink.grammar.one_pass_lexer import OnePassLexer
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GRAMMAR = resources.files("symbolink.grammar").joinpath("designator.lark").read_text("utf-8")
@@ -38,26 +39,70 @@ def _fields(token) -> tuple:
     )
 
 
-def _lexer() -> CountingLexer:
+def _lexer() -> OnePassLexer:
     lexer = parser()[0].parser.lexer
-    assert isinstance(lexer, CountingLexer)
+    assert isinstance(lexer, OnePassLexer)
     return lexer
 
 
-def _tokens(lexer: CountingLexer, text: str) -> list:
-    state, tokens = lexer.make_lexer_state(text), []
-    with pytest.raises(EOFError):  # how lark-cython's lexer says the text is over
-        while True:
-            tokens.append(lexer.next_token(state, None))
+def _tokens(lexer: OnePassLexer, text: str) -> list:
+    tokens, error = lexer.tokens(text)
+    assert error is None
     return tokens
 
 
-@pytest.mark.parametrize("text", TEXTS)
+#: The one-pass lexer's edges: CRLF, tabs, form feeds, names in other scripts, a string over
+#: lines followed by more tokens, comments at the end, text that is only ignored.
+EDGES = [
+    "(perform\r\n\t(an action\r\n\t\t(type push)))\r\n",
+    "(\u0430\u0431\u0432 \u00e9t\u00e9 \u4e2d\u6587 ?\u00fc \u00b5m)\f(x)",
+    "(a 'one\ntwo\n\nthree' b\n  c) \"x\ny\" (d)",
+    "(a) ; trailing comment",
+    "  \n\t ; only a comment\n",
+    "(a -1.5e3 +2 .5 1d0 1.0f0 x1 :k *s* </a> !b)",
+]
+
+
+@pytest.mark.parametrize("text", TEXTS + EDGES)
 def test_the_tokens_and_their_positions_are_larks_own(text):
     larks = [_fields(t) for t in Lark(GRAMMAR, parser="lalr", lexer="basic").lex(text)]
     ours = [_fields(t) for t in _tokens(_lexer(), text)]
     assert ours == larks
-    assert len(ours) > 3
+    assert len(ours) > 3 or text in EDGES
+
+
+#: Texts where a character no terminal takes stops the lexer (unterminated strings too).
+UNLEXABLE = [
+    "(a #)",
+    "(a 'never closed)",
+    '(a "never\nclosed',
+    "(a\r\n\t b)\r\n\t\u00a0",
+    "(\u00e9t\u00e9 \u2603)",
+    "(a 1abc)",
+    "(x)\n\n   ; c\n  '",
+]
+
+
+@pytest.mark.parametrize("text", UNLEXABLE)
+def test_where_no_terminal_matches_is_where_lark_stops(text):
+    """The tokens before the bad character and the error's offset, line and column are
+    pure-Python Lark's (its basic lexer on the same grammar)."""
+    from lark.exceptions import UnexpectedCharacters
+
+    larks = []
+    with pytest.raises(UnexpectedCharacters) as caught:
+        for token in Lark(GRAMMAR, parser="lalr", lexer="basic").lex(text):
+            larks.append(_fields(token))
+    tokens, error = _lexer().tokens(text)
+    assert [_fields(t) for t in tokens] == larks
+    expected = caught.value
+    assert error is not None
+    assert (error.pos_in_stream, error.line, error.column, error.char) == (
+        expected.pos_in_stream,
+        expected.line,
+        expected.column,
+        expected.char,
+    )
 
 
 def test_a_text_is_lexed_once_per_parse():
@@ -79,6 +124,9 @@ def test_a_character_no_terminal_takes_is_located_with_what_the_parser_wanted():
 
 
 BAD_TEXTS = [
+    *UNLEXABLE,
+    "(x 'y')\r\n\t(b # c)",  # CRLF and a tab before the bad character
+    "(x b))\n#",  # a syntax error before a character no terminal takes: the first is reported
     "(a (b c) ,)",  # LALR reduces before it sees the comma: expected is wider than accepted
     "(perform\n  (an action # push))",  # a character no terminal takes
     "('a' 'b',)",
