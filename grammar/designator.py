@@ -190,12 +190,12 @@ class _Build(Transformer):
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
         items = children[2] if len(children) == 4 else []
         name = head.value
-        word = bare_name(name)
+        word = name.rpartition(":")[2].lower()  # bare_name(name), inlined: once per list
         if word in QUANTIFIERS:
             return _designator(word, head, items, span)
         if word == "perform":
             return _perform(head, items, span)
-        return Form(name, tuple([atom(item) for item in items]), span)
+        return Form(name, tuple([atom(i) if type(i) is Token else i for i in items]), span)
 
     def data_list(self, children: list) -> DataList:
         first, last = children[0], children[-1]
@@ -203,7 +203,7 @@ class _Build(Transformer):
         values = children[1:-1]  # [], [head] or [head, items]
         if len(values) == 2:
             values = [values[0], *values[1]]
-        return DataList(tuple([atom(item) for item in values]), span)
+        return DataList(tuple([atom(i) if type(i) is Token else i for i in values]), span)
 
     def binding(self, children: list) -> Binding:
         token: Token = children[0]
@@ -263,7 +263,7 @@ def _designator(quantifier: str, head: Token, items: list, span: Span) -> Design
             column,
             ("'('",),
         )
-    return Designator(quantifier, bare_name(str(items[0])), tuple(properties), span)
+    return Designator(quantifier, bare_name(items[0].value), tuple(properties), span)
 
 
 def _perform(head: Token, items: list, span: Span) -> Perform:

@@ -26,7 +26,7 @@ from lark_cython.lark_cython import _Parser
 
 from .one_pass_lexer import OnePassLexer, TokenThread
 
-__all__ = ["PLUGINS", "Token", "compile_tables"]
+__all__ = ["PLUGINS", "Token", "compile_tables", "parse"]
 
 
 class _Origin:
@@ -79,6 +79,16 @@ def compile_tables(lark: Lark) -> None:
     }
     frontend.parser._parse_table = fast
     frontend.parser.parser = _Parser(fast, callbacks)
+
+
+def parse(lark: Lark, text: str) -> Any:
+    """``lark.parse(text)`` of a parser built with :data:`PLUGINS` (one start rule), without
+    Lark's frontend around it (its start-rule check, plugin look-ups and wrapper calls): the
+    one-pass lexer's tokens into lark-cython's loop, with the same table, callbacks and
+    errors."""
+    frontend = lark.parser
+    (start,) = lark.options.start
+    return frontend.parser.parser.parse(TokenThread.from_text(frontend.lexer, text), start)
 
 
 #: The plugins that make ``Lark`` run on lark-cython's LALR loop, fed by the one-pass lexer.

@@ -14,7 +14,7 @@ from pathlib import Path
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput
 from symbolink.core.designator import Plan
 
-from . import limits
+from . import lalr_runtime, limits
 from ._lark_errors import END, problem_of
 from .designator import parser
 from .errors import GrammarError, Located
@@ -87,7 +87,7 @@ def parse_text(
         limits.check_depth(text, max_depth)
         lark, _ = parser()
         try:
-            items = lark.parse(text)
+            items = lalr_runtime.parse(lark, text)
         except UnexpectedInput as error:
             raise _syntax_error(error, text, source) from None
         return read_plan(items, SourceText(text))
