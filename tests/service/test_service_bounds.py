@@ -250,6 +250,47 @@ def test_work_whose_request_was_cancelled_keeps_its_place_in_the_bound_until_don
         pool.close()
 
 
+def test_jobs_that_finish_before_the_loop_runs_are_handed_back_by_one_wake_up():
+    """The hand-back is coalesced: four jobs done while the loop is busy cost the loop one
+    ``call_soon_threadsafe`` (one self-pipe write, one callback), not four."""
+    import time
+
+    from symbolink.service.work_pool import WorkPool
+
+    pool = WorkPool(threads=4, max_queued=0)
+    release = threading.Event()
+
+    def held(i: int) -> int:
+        release.wait(timeout=30)
+        return i
+
+    async def run() -> tuple[int, list[int]]:
+        tasks = [asyncio.create_task(pool.run(lambda i=i: held(i))) for i in range(4)]
+        await until(lambda: pool.running == 4)
+        loop = asyncio.get_running_loop()
+        wake_ups: list[Any] = []
+        real = loop.call_soon_threadsafe
+
+        def counted(*args: Any) -> Any:
+            wake_ups.append(args)
+            return real(*args)
+
+        loop.call_soon_threadsafe = counted  # type: ignore[method-assign]
+        release.set()
+        for _ in range(3000):  # the loop stays busy here (no await) until all four are done
+            if pool.completed == 0 and len(pool._hand_back._outcomes) == 4:  # type: ignore
+                break
+            time.sleep(0.01)
+        results = await asyncio.gather(*tasks)
+        return len(wake_ups), results
+
+    try:
+        assert asyncio.run(run()) == (1, [0, 1, 2, 3])
+        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 4)
+    finally:
+        pool.close()
+
+
 # -- executions: wall time, queue, cancellation --------------------------------------------------
 def test_work_hands_back_its_result_or_its_error_to_the_request():
     from symbolink.service.work_pool import WorkPool
