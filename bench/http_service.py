@@ -24,6 +24,13 @@ Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it 
   also an A/B: an uncached 1-worker server of that checkout and one of this checkout, both up,
   measured in turns for ``ROUNDS`` rounds (JSON ``against``: each one's figures as above).
 
+With ``--floor`` (and optionally ``--against PYTHON``) it measures only the floor instead:
+``bench/_floor_server.py`` (the service, cache off, 1 worker, with two diagnostic routes added
+in that process) serves ``/healthz``, ``POST /floor/inline`` (the translation's bytes answered
+on the event loop: no work, no hop), ``POST /floor/hop`` (the same through the worker pool: the
+hop alone) and uncached ``POST /v1/translate``, in turns for ``ROUNDS`` rounds; the server's
+CPU per request of each (JSON ``floor``).
+
 wrk is required (``make bench`` installs it with apt when it is missing): an asyncio + httpx
 generator in Python measured itself (about 100 req/s for every endpoint), not the server. Pass
 ``--allow-httpx`` to use it anyway; its figures are then labelled as the generator's.

@@ -7,6 +7,8 @@ from importlib import resources
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from lark import Lark
 from symbolink.grammar import GrammarError, parse_text
 from symbolink.grammar.designator import parser
@@ -181,3 +183,60 @@ def test_a_parse_calls_no_python_equality_or_hash_of_larks_rules_and_tokens(monk
     assert calls == []
     with pytest.raises(GrammarError):  # errors still work them out from the same table
         parse_text("(perform (an action (type push)")
+
+
+#: Pieces random texts are made of: every terminal's characters, their edges and a few that
+#: no terminal takes.
+PIECES = [
+    "(",
+    ")",
+    " ",
+    "\n",
+    "\r\n",
+    "\t",
+    "\f",
+    ",",
+    "=",
+    ";",
+    "'",
+    '"',
+    "\\",
+    "?",
+    ":",
+    "-",
+    "+",
+    ".",
+    "1",
+    "0.5",
+    "1e3",
+    "1d0",
+    "abc",
+    "désig:an",
+    "中",
+    "é",
+    "#",
+    "\u00a0",
+    "'a b'",
+    '"x\ny"',
+]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.sampled_from(PIECES), max_size=30).map("".join))
+def test_random_texts_lex_as_pure_python_lark_lexes_them(text):
+    """Tokens, positions and where a character no terminal takes stops the lexer: the same
+    as pure-Python Lark's basic lexer on the same grammar, for any text of these pieces."""
+    from lark.exceptions import UnexpectedCharacters
+
+    larks, stop = [], None
+    try:
+        for token in _PYTHON_LEXER.lex(text):
+            larks.append(_fields(token))
+    except UnexpectedCharacters as error:
+        stop = (error.pos_in_stream, error.line, error.column)
+    tokens, error = _lexer().tokens(text)
+    assert [_fields(t) for t in tokens] == larks
+    assert (None if error is None else (error.pos_in_stream, error.line, error.column)) == stop
+
+
+_PYTHON_LEXER = Lark(GRAMMAR, parser="lalr", lexer="basic")
