@@ -1,7 +1,7 @@
 """Read designator or plan text: ``parse_text`` and ``parse_file``.
 
 Order of work: size limit, parenthesis-depth pre-scan, one LALR pass that builds the nodes
-(its lexer, :mod:`.fast_lexer`, reads the text once), then the plan reader. Every problem
+(its lexer, :mod:`.one_pass_lexer`, reads the text once), then the plan reader. Every problem
 leaves as a :class:`GrammarError` with the source, line, column, the line's text and what was
 expected; lark's exceptions are converted here only.
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput
 from symbolink.core.designator import Plan
 
-from . import limits
+from . import lalr_runtime, limits
 from ._lark_errors import END, problem_of
 from .designator import parser
 from .errors import GrammarError, Located
@@ -87,7 +87,7 @@ def parse_text(
         limits.check_depth(text, max_depth)
         lark, _ = parser()
         try:
-            items = lark.parse(text)
+            items = lalr_runtime.parse(lark, text)
         except UnexpectedInput as error:
             raise _syntax_error(error, text, source) from None
         return read_plan(items, SourceText(text))
