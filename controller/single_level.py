@@ -5,6 +5,17 @@ with damping λ > 0, with the same damping floor (:mod:`.spectral`), from the we
 directly and without input checks. Its arithmetic is one compiled kernel
 (:func:`single_level`, :mod:`.jit`), which the dead-zone cycle's kernel
 (:mod:`.dls_kernel`) calls as well.
+
+With a secondary term (Eq. 4 while some joint is inside its band) and m <= nq rows, the usual
+case has every direction blocked exactly (every eigenvalue of A Aᵀ above (10 λ_t)², so the
+projector is ``I − Aᵀ (A Aᵀ)⁻¹ A``); that case is solved by three small Cholesky
+factorisations (:func:`_blocked`; the first is the test), and only a level with some direction
+in the taper takes an eigen-decomposition, by Jacobi rotations (:func:`_jacobi_eigen`). Neither
+calls LAPACK: the band cycles used to call ``syevd`` every time, whose code a control cycle
+that has run Pinocchio, coal and the other kernels in between no longer finds in cache (about
+7 µs more per band cycle than in a tight loop, and tens of µs in the first after a run of cycles
+without one). The results equal the eigen-decomposition's to rounding (tests/controller/
+test_batch.py, test_solver.py compare them with :func:`.solver.solve`).
 """
 
 from __future__ import annotations
@@ -29,6 +40,128 @@ def _row_products(a: np.ndarray) -> np.ndarray:
                 total += a[i, c] * a[j, c]
             gram[i, j] = gram[j, i] = total
     return gram
+
+
+@kernel
+def _cholesky(matrix: np.ndarray, shift: float, out: np.ndarray) -> bool:
+    """``out`` (n, n) the lower Cholesky factor L of ``matrix + shift I`` (symmetric, only its
+    lower triangle read; ``out``'s upper triangle left as it was) and True, or False as soon
+    as a pivot is not > 0 (the shifted matrix is not positive definite)."""
+    n = matrix.shape[0]
+    for j in range(n):
+        pivot = matrix[j, j] + shift
+        for k in range(j):
+            pivot -= out[j, k] * out[j, k]
+        if not pivot > 0.0:
+            return False
+        root = math.sqrt(pivot)
+        out[j, j] = root
+        for i in range(j + 1, n):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= out[i, k] * out[j, k]
+            out[i, j] = total / root
+    return True
+
+
+@kernel
+def _cholesky_solve(factor: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``x`` with ``L Lᵀ x = b`` for the lower factor ``factor`` L (n, n) of :func:`_cholesky`."""
+    n = b.shape[0]
+    x = b.copy()
+    for i in range(n):
+        total = x[i]
+        for k in range(i):
+            total -= factor[i, k] * x[k]
+        x[i] = total / factor[i, i]
+    for i in range(n - 1, -1, -1):
+        total = x[i]
+        for k in range(i + 1, n):
+            total -= factor[k, i] * x[k]
+        x[i] = total / factor[i, i]
+    return x
+
+
+@kernel
+def _jacobi_eigen(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (n,) (unordered) and orthonormal eigenvectors (columns of (n, n)) of the
+    symmetric ``matrix`` by cyclic Jacobi rotations, until the off-diagonal part is below
+    rounding (``1e-32`` of the squared Frobenius norm): a few sweeps of small, branch-light code
+    for the few-row Gram matrices of the control cycle (LAPACK's ``syevd`` is fast when its
+    code is in cache, but the cycle that needs it rarely finds it there)."""
+    n = matrix.shape[0]
+    a = matrix.copy()
+    v = np.eye(n)
+    total = 0.0
+    for i in range(n):
+        for j in range(n):
+            total += a[i, j] * a[i, j]
+    for _ in range(64):
+        off = 0.0
+        for i in range(n):
+            for j in range(i + 1, n):
+                off += a[i, j] * a[i, j]
+        if not off > 1e-32 * total:
+            break
+        for p in range(n - 1):
+            for r in range(p + 1, n):
+                apr = a[p, r]
+                if apr == 0.0:
+                    continue
+                theta = (a[r, r] - a[p, p]) / (2.0 * apr)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(n):  # columns p, r of A, then rows p, r: A ← Jᵀ A J
+                    akp, akr = a[k, p], a[k, r]
+                    a[k, p], a[k, r] = c * akp - s * akr, s * akp + c * akr
+                for k in range(n):
+                    apk, ark = a[p, k], a[r, k]
+                    a[p, k], a[r, k] = c * apk - s * ark, s * apk + c * ark
+                for k in range(n):
+                    vkp, vkr = v[k, p], v[k, r]
+                    v[k, p], v[k, r] = c * vkp - s * vkr, s * vkp + c * vkr
+    eigenvalues = np.empty(n)
+    for i in range(n):
+        eigenvalues[i] = a[i, i]
+    return eigenvalues, v
+
+
+@kernel
+def _blocked(
+    rows: np.ndarray,
+    target: np.ndarray,
+    secondary: np.ndarray,
+    gram: np.ndarray,
+    solve_sq: float,
+    blocked_sq: float,
+) -> np.ndarray:
+    """The small case's q̇ (nq,) when every direction is blocked exactly (every eigenvalue of
+    ``gram`` = A Aᵀ (m, m) above ``blocked_sq`` = (10 λ_t)², so ``keep`` is 0 and the projector
+    is the exact ``I − Aᵀ (A Aᵀ)⁻¹ A``): ``q̇ = Aᵀ ((A Aᵀ + λ_eff² I)⁻¹ b − (A Aᵀ)⁻¹ A q̇_a) + q̇_a``
+    by three Cholesky factorisations (the first, of ``A Aᵀ − blocked_sq I``, is the test: it
+    succeeds only if every eigenvalue exceeds ``blocked_sq``), without an eigen-decomposition.
+    Empty (0,) where the test fails (some direction in the taper, or near it)."""
+    m, nq = rows.shape
+    factor = np.zeros((m, m))
+    if not _cholesky(gram, -blocked_sq, factor):
+        return np.zeros(0)
+    moved = np.zeros(m)  # A q̇_a
+    for i in range(m):
+        for j in range(nq):
+            moved[i] += rows[i, j] * secondary[j]
+    _cholesky(gram, 0.0, factor)
+    projected = _cholesky_solve(factor, moved)
+    _cholesky(gram, solve_sq, factor)
+    coordinates = _cholesky_solve(factor, target)
+    out = secondary.copy()
+    for i in range(m):
+        weight = coordinates[i] - projected[i]
+        for j in range(nq):
+            out[j] += weight * rows[i, j]
+    return out
 
 
 @kernel
@@ -67,16 +200,18 @@ def single_level(
         return np.linalg.solve(gram, target @ rows)
     taper_sq = RELATIVE_TAPER * RELATIVE_TAPER * squared_norm
     taper = math.sqrt(taper_sq) if taper_sq > damping_sq else damping
-    eigenvalues, vectors = np.linalg.eigh(gram)
-    if not small:
+    if small:
+        out = _blocked(rows, target, secondary, gram, solve_sq, (BLOCK_RATIO * taper) ** 2)
+        if out.shape[0]:
+            return out
+    else:
+        eigenvalues, vectors = np.linalg.eigh(gram)
         kept = keep(eigenvalues, taper)
         coordinates = ((target @ rows) @ vectors) / (eigenvalues + solve_sq)
         coordinates += kept * (secondary @ vectors)
         return vectors @ coordinates
-    if eigenvalues[0] >= (BLOCK_RATIO * taper) ** 2:  # every direction blocked exactly
-        release = 1.0 / eigenvalues
-    else:
-        release = (1.0 - keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
+    eigenvalues, vectors = _jacobi_eigen(gram)  # some direction in the taper (or near it)
+    release = (1.0 - keep(eigenvalues, taper)) / np.maximum(eigenvalues, taper * taper)
     rotated = vectors.T @ rows  # Uᵀ A
     coordinates = (target @ vectors) / (eigenvalues + solve_sq)
     coordinates -= release * (rotated @ secondary)
@@ -97,7 +232,9 @@ def solve_rows(
     projection of ``secondary`` (Eq. 5) from the m×m eigen-decomposition ``AAᵀ = U E Uᵀ``:
     ``P = I − Aᵀ U diag((1 − keep(E)) / E) Uᵀ A``, the projector :func:`solve` builds from the
     nq×nq Gram matrix (its directions of σ = 0 are kept whole; see the module docstring for the
-    taper ``keep``). Without ``secondary`` there is no eigen-decomposition, only one solve.
+    taper ``keep``). Without ``secondary`` there is no eigen-decomposition, only one solve;
+    with one and every direction blocked exactly (the usual case), none either (module
+    docstring).
 
     The damped systems use the same floor ``λ_eff`` as :func:`solve` (module docstring, "Damping
     floor"), so a λ below the rounding of the Gram matrix gives a finite q̇, not NaN.

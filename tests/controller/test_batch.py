@@ -238,3 +238,33 @@ def test_qp_mode_from_the_batch_rows_equals_the_qp_from_the_full_arrays(
     for q in _configurations(robot, rng, 15):
         np.testing.assert_allclose(fast.command(q), reference.command(q), rtol=1e-6, atol=1e-7)
         assert fast.complete == reference.complete
+
+
+def test_band_solve_paths_without_lapack():
+    """With Eq. 4 in the null space, solve_rows' two small-side paths — the Cholesky one when
+    every direction is blocked exactly, the Jacobi eigen-decomposition when some direction is in
+    the taper — both equal solve(); and the Jacobi decomposition itself is exact to rounding."""
+    from symbolink.controller.single_level import _blocked, _jacobi_eigen
+
+    rng = np.random.default_rng(11)
+    taken = {True: 0, False: 0}
+    for trial in range(300):
+        nq, m = 7, int(rng.integers(1, 8))
+        jacobian = rng.normal(size=(m, nq))
+        weights = np.ones(m)
+        if trial % 2:  # one row's σ between λ and 10λ (λ = 1e-3): the taper
+            weights[0] = rng.uniform(1e-3, 1e-2) / np.linalg.norm(jacobian[0])
+        rows, target = weights[:, None] * jacobian, weights * rng.normal(size=m)
+        secondary = rng.normal(size=nq)
+        gram = rows @ rows.T
+        taken[_blocked(rows, target, secondary, gram, 1e-6, 1e-4).shape[0] > 0] += 1
+        expected = solve([TaskLevel(jacobian, target / weights, weights)], nq, secondary, 1e-3)
+        got = solve_rows(rows, target, 1e-3, secondary)
+        np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-7 * (1 + abs(expected).max()))
+        values, vectors = _jacobi_eigen(gram)
+        np.testing.assert_allclose(vectors.T @ vectors, np.eye(m), atol=1e-12)
+        np.testing.assert_allclose(
+            (vectors * values) @ vectors.T, gram, atol=1e-12 * np.abs(gram).max()
+        )
+        np.testing.assert_allclose(np.sort(values), np.linalg.eigvalsh(gram), atol=1e-12 * m)
+    assert taken[True] > 50 and taken[False] > 50  # both paths exercised
