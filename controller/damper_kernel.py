@@ -44,6 +44,20 @@ def due_pairs(
 
 
 @kernel
+def pair_map(pairs: np.ndarray, ends: np.ndarray, out: np.ndarray) -> None:
+    """``out`` (geometries, geometries) bool: True exactly at ``(a, b)``, a < b, of each of
+    ``pairs`` (indices; ``ends`` (all pairs, 2) their two geometries): Pinocchio's collision
+    map of the pairs to compute (``GeometryData.setActiveCollisionPairs``, upper triangle)."""
+    out[:, :] = False
+    for i in range(pairs.shape[0]):
+        a, b = ends[pairs[i], 0], ends[pairs[i], 1]
+        if a < b:
+            out[a, b] = True
+        else:
+            out[b, a] = True
+
+
+@kernel
 def active_pairs(distances: np.ndarray, activation: np.ndarray, slack: np.ndarray) -> np.ndarray:
     """``slack = d − d_a`` [m] (in place) and the pairs with ``slack < 0`` (indices)."""
     n = distances.shape[0]

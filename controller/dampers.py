@@ -45,6 +45,7 @@ from .damper_kernel import (
     screen,
 )
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
+from .pair_queries import PairQueries
 from .projection import damped_command
 from .shape_reach import shape_reach, support_masks
 from .tool_motion import no_tool_terms
@@ -60,7 +61,6 @@ class CollisionDampers:
         self._model = model
         self._geometry = collisions.geometry
         self._geometry_data = pin.GeometryData(collisions.geometry)
-        self._results = self._geometry_data.distanceResults
         parameters = collisions.parameters
         self._influence = parameters.influence_distance
         self._safety = collisions.safety
@@ -108,6 +108,7 @@ class CollisionDampers:
         self._floors = np.zeros(self.size)
         self._approach = np.zeros(self.size)  # screen()'s approach bounds [m/s]
         self._trial_geometry = pin.GeometryData(collisions.geometry)
+        self._queries = PairQueries(collisions.geometry, self._geometry_data)
 
     def measure(self, data: pin.Data, q: np.ndarray | None = None) -> np.ndarray:
         """Every pair's signed distance [m] at the joint placements in ``data`` (``oMi`` set).
@@ -120,20 +121,17 @@ class CollisionDampers:
         last = self._last_q
         if q is None or last is None:
             pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
-            pin.computeDistances(self._geometry, self._geometry_data)
-            self.distances = np.array([r.min_distance for r in self._results])
+            self.distances = self._queries.all()
             self._moved[:] = 0.0
             self.queries += self.size
         else:  # the broad phase (compiled): moved += R |q − last|, due where moved >= slack
-            due = due_pairs(self.pair_reach, q, last, self._moved, self._slack).tolist()
-            if not due:  # no distance changed: the active pairs and slacks are the last ones
+            due = due_pairs(self.pair_reach, q, last, self._moved, self._slack)
+            count = due.shape[0]
+            if not count:  # no distance changed: the active pairs and slacks are the last ones
                 return self.distances
-            geometry, geometry_data = self._geometry, self._geometry_data
-            pin.updateGeometryPlacements(self._model, data, geometry, geometry_data)
-            compute, distances = pin.computeDistance, self.distances
-            for i in due:
-                distances[i] = compute(geometry, geometry_data, i).min_distance
-            self.queries += len(due)
+            pin.updateGeometryPlacements(self._model, data, self._geometry, self._geometry_data)
+            self._queries.some(due, self.distances)
+            self.queries += count
         self._active = active_pairs(self.distances, self._activation, self._slack)
         self._active_count = self._active.shape[0]
         if q is None:
@@ -285,7 +283,7 @@ class CollisionDampers:
     def _witnesses(self, pairs: np.ndarray) -> None:
         """Coal's normal n (shape 1 to 2) and witness points p₁, p₂ [m] of ``pairs`` (indices)
         at this cycle's measurement, into the row buffers (p₂ only where shape 2 moves)."""
-        results, static = self._results, self._static_list
+        results, static = self._queries.results, self._static_list
         normals, points = self._normals, self._points
         for row, index in enumerate(pairs.tolist()):
             result = results[index]

@@ -142,3 +142,32 @@ def test_a_pairs_reach_bounds_how_fast_its_distance_can_fall(robot, model):
         assert (before - after <= bound + 1e-5).all()  # coal's GJK: ~1e-6 m between calls
         tightest = max(tightest, float(np.max((before - after) / np.maximum(bound, 1e-9))))
     assert tightest > 0.2  # the bound is not vacuous: some pair comes that close to it
+
+
+def test_batched_pair_queries_equal_one_query_per_pair(robot, model):
+    """PairQueries.some: from BATCHED_QUERIES pairs on one masked computeDistances, the same
+    distances as one computeDistance per pair (bit for bit, warm starts and all); all() after a
+    batch measures every pair again."""
+    from symbolink.controller.pair_queries import BATCHED_QUERIES, PairQueries
+
+    rng = np.random.default_rng(5)
+    data = robot.model.createData()
+    batched, single = pin.GeometryData(model.geometry), pin.GeometryData(model.geometry)
+    queries = PairQueries(model.geometry, batched)
+    size = len(model.pairs)
+    got, expected = np.full(size, np.inf), np.full(size, np.inf)
+    for trial in range(40):
+        q = pin.randomConfiguration(robot.model)
+        pin.forwardKinematics(robot.model, data, q)
+        for geometry_data in (batched, single):
+            pin.updateGeometryPlacements(robot.model, data, model.geometry, geometry_data)
+        count = BATCHED_QUERIES + trial % 9 if trial % 3 else 1 + trial % BATCHED_QUERIES
+        pairs = np.sort(rng.choice(size, min(count, size), replace=False))
+        queries.some(pairs, got)
+        for i in pairs:
+            expected[i] = pin.computeDistance(model.geometry, single, int(i)).min_distance
+        np.testing.assert_array_equal(got, expected)
+    every = queries.all()
+    pin.computeDistances(model.geometry, single)
+    np.testing.assert_array_equal(every, [r.min_distance for r in single.distanceResults])
+    assert np.isfinite(every).all() and every.shape == (size,)

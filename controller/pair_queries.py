@@ -1,0 +1,65 @@
+"""coal's distances of some of a step's checked pairs, in as few calls into Pinocchio as pays.
+
+:class:`PairQueries` computes the distances [m] of the pairs the dampers' broad phase flags
+(:mod:`.dampers`): a few by one ``computeDistance`` call each; from :data:`BATCHED_QUERIES`
+pairs on (the first cycles after a jump of the configuration flag dozens) by one
+``computeDistances`` call on a collision map of just those pairs
+(``GeometryData.setActiveCollisionPairs``): the same coal queries on the same pairs in the same
+order — so the same distances and the same GJK warm starts (coal starts each pair's query from
+its previous one) — without a Python round trip per pair (~0.6 µs a pair less, for about 1 µs
+of mask). It also keeps each pair's coal result as a live view: indexing Pinocchio's result
+vector anew costs about 0.5 µs a pair.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .damper_kernel import pair_map
+
+#: From this many pairs on, :meth:`PairQueries.some` computes them in one call.
+BATCHED_QUERIES = 4
+
+
+class PairQueries:
+    """The pair distances of ``geometry`` (a ``GeometryModel`` with its collision pairs) into
+    its ``geometry_data``."""
+
+    def __init__(self, geometry: pin.GeometryModel, geometry_data: pin.GeometryData) -> None:
+        self._geometry, self._geometry_data = geometry, geometry_data
+        #: each pair's coal result (``DistanceResult``: distance, normal, witness points)
+        self.results = list(geometry_data.distanceResults)
+        pairs = geometry.collisionPairs
+        #: each pair's two geometries, this cycle's collision map, the map of every pair
+        self._ends = np.array([(c.first, c.second) for c in pairs], dtype=np.intp).reshape(-1, 2)
+        ngeoms = geometry.ngeoms
+        self._map = np.zeros((ngeoms, ngeoms), dtype=bool)
+        self._every = np.zeros((ngeoms, ngeoms), dtype=bool)
+        pair_map(np.arange(len(pairs)), self._ends, self._every)
+        self._masked = False  # whether the data's active pairs are a batch's, not every pair
+
+    def all(self) -> np.ndarray:
+        """Every pair's signed distance [m] (geometry placements already updated)."""
+        if self._masked:
+            self._geometry_data.setActiveCollisionPairs(self._geometry, self._every, True)
+            self._masked = False
+        pin.computeDistances(self._geometry, self._geometry_data)
+        return np.array([r.min_distance for r in self.results])
+
+    def some(self, pairs: np.ndarray, distances: np.ndarray) -> None:
+        """The signed distances [m] of ``pairs`` (indices, ascending) into ``distances`` (every
+        pair's; geometry placements already updated)."""
+        geometry, geometry_data = self._geometry, self._geometry_data
+        if pairs.shape[0] >= BATCHED_QUERIES:
+            pair_map(pairs, self._ends, self._map)
+            geometry_data.setActiveCollisionPairs(geometry, self._map, True)
+            self._masked = True
+            pin.computeDistances(geometry, geometry_data)
+            results = self.results
+            for i in pairs.tolist():
+                distances[i] = results[i].min_distance
+            return
+        compute = pin.computeDistance
+        for i in pairs.tolist():
+            distances[i] = compute(geometry, geometry_data, i).min_distance
