@@ -25,7 +25,14 @@ import math
 import numpy as np
 
 from .jit import kernel
-from .spectral import BLOCK_RATIO, RELATIVE_DAMPING_SQ, RELATIVE_TAPER, keep
+from .spectral import (
+    BLOCK_RATIO,
+    RELATIVE_DAMPING_SQ,
+    RELATIVE_TAPER,
+    cholesky,
+    cholesky_solve,
+    keep,
+)
 
 
 @kernel
@@ -40,46 +47,6 @@ def _row_products(a: np.ndarray) -> np.ndarray:
                 total += a[i, c] * a[j, c]
             gram[i, j] = gram[j, i] = total
     return gram
-
-
-@kernel
-def _cholesky(matrix: np.ndarray, shift: float, out: np.ndarray) -> bool:
-    """``out`` (n, n) the lower Cholesky factor L of ``matrix + shift I`` (symmetric, only its
-    lower triangle read; ``out``'s upper triangle left as it was) and True, or False as soon
-    as a pivot is not > 0 (the shifted matrix is not positive definite)."""
-    n = matrix.shape[0]
-    for j in range(n):
-        pivot = matrix[j, j] + shift
-        for k in range(j):
-            pivot -= out[j, k] * out[j, k]
-        if not pivot > 0.0:
-            return False
-        root = math.sqrt(pivot)
-        out[j, j] = root
-        for i in range(j + 1, n):
-            total = matrix[i, j]
-            for k in range(j):
-                total -= out[i, k] * out[j, k]
-            out[i, j] = total / root
-    return True
-
-
-@kernel
-def _cholesky_solve(factor: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``x`` with ``L Lᵀ x = b`` for the lower factor ``factor`` L (n, n) of :func:`_cholesky`."""
-    n = b.shape[0]
-    x = b.copy()
-    for i in range(n):
-        total = x[i]
-        for k in range(i):
-            total -= factor[i, k] * x[k]
-        x[i] = total / factor[i, i]
-    for i in range(n - 1, -1, -1):
-        total = x[i]
-        for k in range(i + 1, n):
-            total -= factor[k, i] * x[k]
-        x[i] = total / factor[i, i]
-    return x
 
 
 @kernel
@@ -146,16 +113,16 @@ def _blocked(
     Empty (0,) where the test fails (some direction in the taper, or near it)."""
     m, nq = rows.shape
     factor = np.zeros((m, m))
-    if not _cholesky(gram, -blocked_sq, factor):
+    if not cholesky(gram, -blocked_sq, factor):
         return np.zeros(0)
     moved = np.zeros(m)  # A q̇_a
     for i in range(m):
         for j in range(nq):
             moved[i] += rows[i, j] * secondary[j]
-    _cholesky(gram, 0.0, factor)
-    projected = _cholesky_solve(factor, moved)
-    _cholesky(gram, solve_sq, factor)
-    coordinates = _cholesky_solve(factor, target)
+    cholesky(gram, 0.0, factor)
+    projected = cholesky_solve(factor, moved)
+    cholesky(gram, solve_sq, factor)
+    coordinates = cholesky_solve(factor, target)
     out = secondary.copy()
     for i in range(m):
         weight = coordinates[i] - projected[i]

@@ -1,6 +1,8 @@
 """The numerics the damped least-squares solvers share: the damping floor and the null-space
 projector's taper (see :mod:`.solver`, "Null-space projectors" and "Damping floor", for what
-they mean)."""
+they mean), and a small Cholesky factorisation in plain loops for the cycle's few-row systems
+(:mod:`.single_level`, :mod:`.projection`: no call into LAPACK, whose code a control cycle
+rarely finds in cache)."""
 
 from __future__ import annotations
 
@@ -48,3 +50,43 @@ def keep(eigenvalues: np.ndarray, damping: float) -> np.ndarray:
     for i in range(n):
         out[i] = 1.0 if math.sqrt(max(eigenvalues[i], 0.0)) <= cut else 0.0
     return out
+
+
+@kernel
+def cholesky(matrix: np.ndarray, shift: float, out: np.ndarray) -> bool:
+    """``out`` (n, n) the lower Cholesky factor L of ``matrix + shift I`` (symmetric, only its
+    lower triangle read; ``out``'s upper triangle left as it was) and True, or False as soon
+    as a pivot is not > 0 (the shifted matrix is not positive definite)."""
+    n = matrix.shape[0]
+    for j in range(n):
+        pivot = matrix[j, j] + shift
+        for k in range(j):
+            pivot -= out[j, k] * out[j, k]
+        if not pivot > 0.0:
+            return False
+        root = math.sqrt(pivot)
+        out[j, j] = root
+        for i in range(j + 1, n):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= out[i, k] * out[j, k]
+            out[i, j] = total / root
+    return True
+
+
+@kernel
+def cholesky_solve(factor: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``x`` with ``L Lᵀ x = b`` for the lower factor ``factor`` L (n, n) of :func:`cholesky`."""
+    n = b.shape[0]
+    x = b.copy()
+    for i in range(n):
+        total = x[i]
+        for k in range(i):
+            total -= factor[i, k] * x[k]
+        x[i] = total / factor[i, i]
+    for i in range(n - 1, -1, -1):
+        total = x[i]
+        for k in range(i + 1, n):
+            total -= factor[k, i] * x[k]
+        x[i] = total / factor[i, i]
+    return x
