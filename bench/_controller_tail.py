@@ -193,6 +193,11 @@ def summary(records, wall, cpu, faults, preempt: float) -> dict:
             "threshold_us": round(float(limit), 1),
             "classes": {k: v for k, v in classes},
         }
+    slowest = np.argsort(-cost)[:10]  # the ten most expensive configurations
+    out["slowest"] = [
+        {"index": int(i), "class": str(labels[i]), "cpu_us": round(float(cost[i]), 1)}
+        for i in slowest
+    ]
     out["wall_us"], out["cpu_us"] = percentiles(flat_wall), percentiles(flat_cpu)
     out["cost_us"] = percentiles(cost)
     out["preempted_share"] = round(float(preempted.mean()), 4)
@@ -226,6 +231,8 @@ def main() -> int:
         print(f"{name:32} {figures}")
     for name, figures in result["top"].items():
         print(f"{name:10} {figures}")
+    print("slowest configurations:", result["slowest"])
+    print(f"cost (per-configuration median CPU) µs: {result['cost_us']}")
     print(json.dumps({"name": "controller_tail", **result}))
     return 0
 
