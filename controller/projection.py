@@ -12,6 +12,7 @@ import numpy as np
 from .damper_kernel import approach_bounds, approach_into, damper_limits, damper_rows, near_pairs
 from .jit import kernel
 from .qp_kernel import joint_bounds
+from .spectral import cholesky, cholesky_solve
 
 #: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
 KKT_TOLERANCE = 1e-12
@@ -53,6 +54,75 @@ def closed_projection(
     return x, certified
 
 
+@kernel
+def bounded_projection(
+    qdot: np.ndarray, G: np.ndarray, h: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, bool]:
+    """``(x, certified)``: the projection of ``qdot`` [rad/s] onto ``G q̇ <= h`` [m/s] and
+    ``lower <= q̇ <= upper`` [rad/s] where :func:`closed_projection` gives up, by a primal
+    active set on the rows and the bounds together: with A the working set's rows (a bound
+    as ±e_j) and b their sides, ``x = q̇ − Aᵀ μ``, ``(A Aᵀ) μ = A q̇ − b`` (Cholesky); a row of
+    negative μ leaves the set, else the most violated constraint joins it, until the KKT
+    conditions certify x (μ >= 0, every constraint within :data:`KKT_TOLERANCE`; a bound in the
+    set is then set to its value exactly). Not certified (daqp must solve it) where A Aᵀ is
+    singular or no certificate comes within ``4 (k + 2n)`` changes of the set."""
+    k, n = G.shape
+    total = k + 2 * n  # constraint c: a row of G (c < k), x_j <= upper_j, then −x_j <= −lower_j
+    working = np.zeros(total, dtype=np.bool_)
+    x = qdot.copy()
+    for _ in range(4 * total):
+        members = np.flatnonzero(working)
+        a = members.shape[0]
+        rows = np.zeros((a, n))
+        sides = np.zeros(a)
+        for r in range(a):
+            c = members[r]
+            if c < k:
+                rows[r] = G[c]
+                sides[r] = h[c]
+            elif c < k + n:
+                rows[r, c - k] = 1.0
+                sides[r] = upper[c - k]
+            else:
+                rows[r, c - k - n] = -1.0
+                sides[r] = -lower[c - k - n]
+        multipliers = np.zeros(a)
+        x = qdot.copy()
+        if a:
+            gram = rows @ rows.T
+            factor = np.zeros((a, a))
+            if not cholesky(gram, 0.0, factor):
+                return x, False
+            multipliers = cholesky_solve(factor, rows @ qdot - sides)
+            x = qdot - multipliers @ rows
+            if multipliers.min() < 0.0:  # that constraint does not bind: leave it
+                working[members[np.argmin(multipliers)]] = False
+                continue
+            for r in range(a):  # a bound in the set holds exactly
+                c = members[r]
+                if k <= c < k + n:
+                    x[c - k] = upper[c - k]
+                elif c >= k + n:
+                    x[c - k - n] = lower[c - k - n]
+        worst, violation = -1, KKT_TOLERANCE
+        excess = G @ x - h
+        for c in range(total):
+            if working[c]:
+                continue
+            e = (
+                excess[c]
+                if c < k
+                else (x[c - k] - upper[c - k] if c < k + n else lower[c - k - n] - x[c - k - n])
+            )
+            if e > violation:
+                worst, violation = c, e
+        if worst < 0:  # feasible, μ >= 0, the working set binding: the KKT point
+            inside = (x >= lower).all() and (x <= upper).all()
+            return x, bool(inside and (excess <= KKT_TOLERANCE).all())
+        working[worst] = True
+    return x, False
+
+
 #: outcomes of :func:`damper_projection`
 UNCHANGED, PROJECTED, UNCERTIFIED = 0, 1, 2
 
@@ -85,8 +155,10 @@ def damper_projection(
         return qdot, UNCHANGED
     while True:
         x, certified = closed_projection(qdot, G[index], h[index], lower, upper)
-        if not certified:
-            return x, UNCERTIFIED
+        if not certified:  # a bound or another row binds: the active set, else daqp
+            x, certified = bounded_projection(qdot, G[index], h[index], lower, upper)
+            if not certified:
+                return x, UNCERTIFIED
         more = False
         approach = approach_bounds(reach, x)
         for p in range(G.shape[0]):

@@ -77,3 +77,32 @@ def test_bad_modes_and_damper_parameters_are_controller_errors():
         DamperParameters(gain=float("nan"))
     with pytest.raises(ControllerError, match="must be a DamperParameters"):
         ExecutionOptions(dampers={"gain": 1.0})
+
+
+def test_the_compiled_active_set_projection_is_daqps_where_it_certifies():
+    """projection.bounded_projection (where the closed form gives up: a bound or another row
+    binds) gives daqp's projection wherever it certifies, and certifies most such problems."""
+    from symbolink.controller.projection import bounded_projection, closed_projection
+
+    rng = np.random.default_rng(3)
+    certified = tried = 0
+    for _ in range(400):
+        n, k = 7, int(rng.integers(1, 5))
+        qdot = rng.normal(0.0, 1.0, n)
+        G = rng.normal(0.0, 1.0, (k, n))
+        h = G @ qdot - rng.uniform(0.0, 1.0, k)  # every row violated by qdot
+        lower, upper = -rng.uniform(0.05, 1.0, n), rng.uniform(0.05, 1.0, n)
+        if closed_projection(qdot, G, h, lower, upper)[1]:
+            continue
+        expected = project(qdot, HardConstraints(lower, upper, G, h))
+        x, ok = bounded_projection(qdot, G, h, lower, upper)
+        if not expected.feasible:  # random rows and bounds often exclude each other
+            assert not ok
+            continue
+        tried += 1
+        if not ok:
+            continue
+        certified += 1
+        assert (G @ x <= h + 1e-12).all() and (x >= lower).all() and (x <= upper).all()
+        np.testing.assert_allclose(x, expected.velocity, atol=1e-7)
+    assert tried > 100 and certified > 0.95 * tried
