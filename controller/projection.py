@@ -1,8 +1,10 @@
 """The closed-form projection of a command onto the damper rows it violates, compiled.
 
 :func:`closed_projection` is the arithmetic of :func:`.qp.project_fast` (see there for why its
-KKT check certifies the projection); it gives up (``certified`` False) wherever daqp has to
-solve the QP instead.
+KKT check certifies the projection); it gives up (``certified`` False) where a joint bound or a
+row it did not pick binds. There :func:`bounded_projection` (a primal active set on the rows
+and bounds together, certified by the same KKT check) solves it, and only where that cannot
+certify either does daqp solve the QP (:meth:`.SafeCommand.filter`).
 """
 
 from __future__ import annotations
@@ -55,6 +57,31 @@ def closed_projection(
 
 
 @kernel
+def _working_rows(
+    members: np.ndarray, G: np.ndarray, h: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rows A (a, n) and sides b (a,) of :func:`bounded_projection`'s working set
+    ``members`` (constraint c: row c of ``G q̇ <= h`` for c < k, then ``q̇_j <= upper_j``, then
+    ``−q̇_j <= −lower_j``)."""
+    k, n = G.shape
+    a = members.shape[0]
+    rows = np.zeros((a, n))
+    sides = np.zeros(a)
+    for r in range(a):
+        c = members[r]
+        if c < k:
+            rows[r] = G[c]
+            sides[r] = h[c]
+        elif c < k + n:
+            rows[r, c - k] = 1.0
+            sides[r] = upper[c - k]
+        else:
+            rows[r, c - k - n] = -1.0
+            sides[r] = -lower[c - k - n]
+    return rows, sides
+
+
+@kernel
 def bounded_projection(
     qdot: np.ndarray, G: np.ndarray, h: np.ndarray, lower: np.ndarray, upper: np.ndarray
 ) -> tuple[np.ndarray, bool]:
@@ -73,19 +100,7 @@ def bounded_projection(
     for _ in range(4 * total):
         members = np.flatnonzero(working)
         a = members.shape[0]
-        rows = np.zeros((a, n))
-        sides = np.zeros(a)
-        for r in range(a):
-            c = members[r]
-            if c < k:
-                rows[r] = G[c]
-                sides[r] = h[c]
-            elif c < k + n:
-                rows[r, c - k] = 1.0
-                sides[r] = upper[c - k]
-            else:
-                rows[r, c - k - n] = -1.0
-                sides[r] = -lower[c - k - n]
+        rows, sides = _working_rows(members, G, h, lower, upper)
         multipliers = np.zeros(a)
         x = qdot.copy()
         if a:

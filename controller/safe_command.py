@@ -124,7 +124,7 @@ class SafeCommand:
             return self._scaled(q, qdot, near)
         if outcome == PROJECTED:
             return self._scaled(q, x, near_x)
-        # a projection the closed form cannot certify: the same loop with daqp where needed
+        # a projection neither the closed form nor the active set certifies: the loop with daqp
         pairs, needed_limits = dampers.needed(qdot)
         rows, limits = dampers.rows(data, pairs, needed_limits)
         command, chosen = qdot, pairs.tolist()
