@@ -1,6 +1,7 @@
-"""The answers of ``/v1/translate`` and ``/v1/check``: pydantic models that ARE the serialisers.
+"""The answers of ``/v1/translate``: pydantic models that ARE the serialisers.
 
-The wire format (docs/wire-format.md) is defined here once. Each model is validated from the
+The wire format (docs/wire-format.md) is defined here once (``check_answers.py`` builds
+``/v1/check``'s answer on these models). Each model is validated from the
 attributes of its core type (``from_attributes``; where the JSON's shape differs from the
 type's, a ``before`` validator on the model is the one mapping of that type) and written by
 :func:`write_json` (pydantic-core, with Python's spelling of numbers kept); :meth:`Out.wire_of`
@@ -19,7 +20,6 @@ import re
 from typing import Annotated, Any, Literal
 
 from pydantic import (
-    MISSING,
     AliasPath,
     BaseModel,
     BeforeValidator,
@@ -279,70 +279,3 @@ class TranslationOut(Out):
 
     steps: list[StepOut]
     ignored: list[IgnoredOut]
-
-
-# -- /v1/check ----------------------------------------------------------------------------------
-class RankOut(MappedOut):
-    """The rank test of two chains on different reference objects over ``samples`` robot
-    configurations: ``conflict`` (put them in a hierarchy), ``orthogonal`` (never interfere)."""
-
-    chains: list[str] = Field(description="Labels of the two chains (their constraints).")
-    conflict: bool
-    conflict_fraction: float
-    orthogonal: bool
-    samples: int
-
-    @classmethod
-    def mapped(cls, value: Any) -> dict[str, Any]:
-        return {
-            "chains": [value.first, value.second],
-            "conflict": value.conflict,
-            "conflict_fraction": value.conflict_fraction,
-            "orthogonal": value.orthogonal,
-            "samples": value.samples,
-        }
-
-
-class CheckStepOut(StepOut):
-    """A checked step; ``rank_tests`` only when the rank test was asked for (null: skipped,
-    see ``rank_test_skipped``)."""
-
-    rank_tests: list[RankOut] | MISSING | None = MISSING  # type: ignore[valid-type]
-    rank_test_skipped: str | None = None
-
-
-class CheckOut(Out):
-    """The checked steps; ``robot`` and ``scene`` name the rank test's set-up when it ran."""
-
-    model_config = ConfigDict(json_schema_extra={"examples": [examples.CHECK_ANSWER]})
-
-    steps: list[CheckStepOut]
-    compatible: bool
-    robot: str | None = None
-    scene: str | None = None
-
-
-#: Why an incompatible step has no rank test.
-RANK_TEST_SKIPPED = "the step is incompatible (Eq. 6 conflicts)"
-
-
-def check_answer(
-    steps: list[Any], rank_tests: list[Any] | None, robot: str | None, scene: str | None
-) -> CheckOut:
-    """The ``/v1/check`` answer of the constraint sets ``steps``; ``rank_tests`` (one list of
-    :class:`RankFinding` per step, None for a step not tested) when the rank test ran."""
-    checked = []
-    for i, step in enumerate(steps):
-        out = CheckStepOut.model_validate(step)
-        if rank_tests is not None:
-            tests = rank_tests[i]
-            update: dict[str, Any] = {
-                "rank_tests": None if tests is None else [RankOut.model_validate(t) for t in tests]
-            }
-            if tests is None:
-                update["rank_test_skipped"] = RANK_TEST_SKIPPED
-            out = out.model_copy(update=update)
-        checked.append(out)
-    return CheckOut(
-        steps=checked, compatible=all(s.compatible for s in steps), robot=robot, scene=scene
-    )

@@ -71,8 +71,9 @@ def _restore_answer_examples(document: dict[str, Any]) -> None:
     """Put the answer models' examples back as they are: FastAPI drops every null member of
     the document it builds, which would leave ``"reason": null`` out of an example answer and
     make it one the schema refuses."""
-    from .answers import CheckOut, TranslationOut
-    from .models import ProblemOut
+    from .answers import TranslationOut
+    from .check_answers import CheckOut
+    from .problem_models import ProblemOut
     from .report_answers import ExecuteOut
 
     schemas = document.get("components", {}).get("schemas", {})

@@ -28,7 +28,7 @@ from .cache import AnswerCache
 from .errors import OntologyRejected
 from .executions import ExecutionPool
 from .metrics import Metrics, MetricsMiddleware
-from .models import problem_schema
+from .problem_models import problem_schema
 from .problems import install_problem_handlers
 from .routers import check, execute, health, kb, problems, translate
 from .services import Services

@@ -15,7 +15,8 @@ import numpy as np
 from pydantic import BeforeValidator, ConfigDict, Field
 
 from . import examples
-from .answers import ConflictOut, IgnoredOut, MappedOut, ModeName, Out, RangeOut, RankOut
+from .answers import ConflictOut, IgnoredOut, MappedOut, ModeName, Out, RangeOut
+from .check_answers import RankOut
 
 
 def _vector(value: Any) -> Any:

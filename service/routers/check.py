@@ -7,12 +7,14 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from symbolink.core import ConstraintSet
 
-from ..answers import CheckOut, check_answer, write_json
+from ..answers import write_json
+from ..check_answers import CheckOut, check_answer
+from ..check_models import CheckRequest
 from ..disconnect import cancelled_on_disconnect
 from ..errors import over_limit
 from ..lean_route import LeanRoute
-from ..models import CheckRequest, problem_responses
 from ..pipeline import sized_answer
+from ..problem_models import problem_responses
 from ..rank import rank_work
 from ..services import ServicesDep
 

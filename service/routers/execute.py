@@ -7,8 +7,9 @@ from fastapi import APIRouter, Request, Response
 from ..answers import IgnoredOut
 from ..disconnect import ClientGone, cancelled_on_disconnect
 from ..errors import ExecutionTimedOut, LimitExceeded, over_limit
-from ..models import ExecuteOptionsIn, ExecuteRequest, problem_responses
+from ..models import ExecuteOptionsIn, ExecuteRequest
 from ..pipeline import encode, translate
+from ..problem_models import problem_responses
 from ..report_answers import ExecuteOut
 from ..services import ServicesDep
 from ..settings import Settings

@@ -15,8 +15,8 @@ from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 from symbolink.core import ConstraintError, UnknownNameError
 
-from ..models import problem_responses
 from ..pipeline import encode
+from ..problem_models import problem_responses
 from ..services import ServicesDep
 from ..view_models import InstancesOut, InstancesRequest
 from ..viewer_runtime import LimiterDep, RuntimeDep

@@ -20,8 +20,8 @@ from ..kb_answers import (
     objects_wire,
     synonyms_wire,
 )
-from ..models import problem_responses
 from ..pipeline import encode
+from ..problem_models import problem_responses
 from ..services import ServicesDep
 from ..settings import Settings
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 from starlette.exceptions import HTTPException
 
-from ..models import ProblemTypeOut, problem_responses
-from ..problems import PROBLEM_TYPES
+from ..problem_models import ProblemTypeOut, problem_responses
+from ..problem_types import PROBLEM_TYPES
 
 router = APIRouter(tags=["operations"])
 

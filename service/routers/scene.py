@@ -11,8 +11,8 @@ from typing import Any
 import anyio
 from fastapi import APIRouter, Response
 
-from ..models import problem_responses
 from ..pipeline import encode
+from ..problem_models import problem_responses
 from ..runtime import Runtime
 from ..view_models import ScenePosesRequest, SceneViewOut
 from ..viewer_runtime import LimiterDep, RuntimeDep

@@ -14,7 +14,7 @@ from pathlib import Path
 from fastapi import APIRouter, Request, Response
 from starlette.exceptions import HTTPException
 
-from ..models import problem_responses
+from ..problem_models import problem_responses
 
 router = APIRouter(tags=["studio"])
 

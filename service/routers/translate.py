@@ -7,8 +7,9 @@ from symbolink.core import SymbolinkError
 
 from ..answers import TranslationOut
 from ..lean_route import LeanRoute, vetted_body
-from ..models import TranslateRequest, problem_responses
+from ..models import TranslateRequest
 from ..pipeline import sized_answer, translate
+from ..problem_models import problem_responses
 from ..services import ServicesDep
 
 router = APIRouter(prefix="/v1", tags=["plans"], route_class=LeanRoute)
