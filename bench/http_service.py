@@ -24,12 +24,8 @@ Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it 
   also an A/B: an uncached 1-worker server of that checkout and one of this checkout, both up,
   measured in turns for ``ROUNDS`` rounds (JSON ``against``: each one's figures as above).
 
-With ``--floor`` (and optionally ``--against PYTHON``) it measures only the floor instead:
-``bench/_floor_server.py`` (the service, cache off, 1 worker, with two diagnostic routes added
-in that process) serves ``/healthz``, ``POST /floor/inline`` (the translation's bytes answered
-on the event loop: no work, no hop), ``POST /floor/hop`` (the same through the worker pool: the
-hop alone) and uncached ``POST /v1/translate``, in turns for ``ROUNDS`` rounds; the server's
-CPU per request of each (JSON ``floor``).
+With ``--floor`` (and optionally ``--against PYTHON``) it measures only the floor instead: the
+server CPU per request of the worker pool's hop and of no work (``bench/_http_floor.py``).
 
 wrk is required (``make bench`` installs it with apt when it is missing): an asyncio + httpx
 generator in Python measured itself (about 100 req/s for every endpoint), not the server. Pass
@@ -43,9 +39,7 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 import shutil
-import subprocess
 import sys
 import tempfile
 from collections.abc import Iterator
@@ -121,85 +115,6 @@ def bench_against(baseline: str, cache_dir: str, rounds: int) -> dict[str, list[
             results["baseline"].append(measure_round(*theirs))
             results["this"].append(measure_round(*ours))
     return results
-
-
-#: The floor's endpoints, measured in turns on one server (bench/_floor_server.py).
-FLOOR_ROUTES = {
-    "trivial": ("GET", "/healthz", None),
-    "inline": ("POST", "/floor/inline", TRANSLATE_BODY),
-    "hop": ("POST", "/floor/hop", TRANSLATE_BODY),
-    "translate": ("POST", "/v1/translate", TRANSLATE_BODY),
-}
-
-
-@contextlib.contextmanager
-def floor_serving(cache_dir: str, python: str = sys.executable) -> Iterator[tuple[str, int]]:
-    """bench/_floor_server.py (the service, cache off, 1 worker, and its two diagnostic
-    routes) run by ``python``, ready; its base URL and pid."""
-    port = free_port()
-    env = {**os.environ, "SYMBOLINK_CACHE_DIR": cache_dir, "SYMBOLINK_TRANSLATE_CACHE_SIZE": "0"}
-    script = ROOT / "bench" / "_floor_server.py"
-    process = subprocess.Popen(
-        [python, str(script), str(port)],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.STDOUT,
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        wait_ready(base, process, timeout=120.0)
-        yield base, process.pid
-    finally:
-        stop_server(process, timeout=20.0)
-
-
-def bench_floor(cache_dir: str, rounds: int, baseline: str | None) -> dict[str, Any]:
-    """Server CPU per request [µs], req/s and p99 of each of :data:`FLOOR_ROUTES`, in turns,
-    for ``rounds`` rounds; with ``baseline`` also the same diagnostic server run by that
-    interpreter (its checkout's service), both up, in turns."""
-    pythons = {"this": sys.executable, **({"baseline": baseline} if baseline else {})}
-    results: dict[str, list[dict]] = {name: [] for name in pythons}
-    with contextlib.ExitStack() as stack:
-        servers = {
-            name: stack.enter_context(floor_serving(cache_dir, python))
-            for name, python in pythons.items()
-        }
-        for _ in range(rounds):
-            for name, (base, pid) in servers.items():
-                results[name].append(
-                    {
-                        key: measure(base + path, method, body, DURATION, pid)
-                        for key, (method, path, body) in FLOOR_ROUTES.items()
-                    }
-                )
-    return {name: floor_figures(runs) for name, runs in results.items()}
-
-
-def floor_figures(runs: list[dict[str, dict]]) -> dict[str, dict[str, list[float]]]:
-    """Per endpoint: CPU µs per request, req/s and p99 [ms], one value per round."""
-    return {
-        key: {
-            "cpu_us": [round(run[key].get("cpu_us", 0.0), 1) for run in runs],
-            "rps": [round(run[key]["rps"], 1) for run in runs],
-            "p99_ms": [round(run[key]["p99_ms"], 3) for run in runs],
-        }
-        for key in FLOOR_ROUTES
-    }
-
-
-def print_floor(floor: dict[str, Any]) -> None:
-    """The floor table: server CPU per request of each endpoint, per run."""
-    print(f"{'server':<9} {'endpoint':<28} {'CPU µs/req':>16} {'req/s':>16} {'p99 ms':>14}")
-    for name, figures in floor.items():
-        for key, (method, path, _) in FLOOR_ROUTES.items():
-            f = figures[key]
-            print(
-                f"{name:<9} {method + ' ' + path:<28} "
-                f"{', '.join(f'{v:.0f}' for v in f['cpu_us']):>16} "
-                f"{', '.join(f'{v:.0f}' for v in f['rps']):>16} "
-                f"{', '.join(f'{v:.1f}' for v in f['p99_ms']):>14}"
-            )
 
 
 def breakdown(cache_dir: str) -> dict[str, float]:
@@ -313,6 +228,27 @@ def print_ratios(s1: dict, s2: dict, uncached: dict, parts: dict[str, float]) ->
     )
 
 
+def table_rows(
+    one: dict, uncached_rounds: list[dict], two: dict, two_uncached: dict, light: dict, ab: Any
+) -> list[tuple[int, str, dict]]:
+    """The printed table's rows: (workers, what, figures) of every measurement of the run."""
+    rows = [
+        (1, "POST /v1/translate", one["translate"]),
+        (1, "GET /healthz (trivial)", one["trivial"]),
+    ]
+    rows += round_rows(uncached_rounds, "")
+    rows += [
+        (2, "POST /v1/translate", two["translate"]),
+        (2, "GET /healthz (trivial)", two["trivial"]),
+        (2, "POST /v1/translate (no cache)", two_uncached["translate"]),
+        (2, "GET /healthz (no-cache server)", two_uncached["trivial"]),
+        (1, f"POST /v1/translate (no cache), {LIGHT_CONNECTIONS} conn.", light),
+    ]
+    if ab is not None:
+        rows += round_rows(ab["baseline"], ", baseline") + round_rows(ab["this"], ", this")
+    return rows
+
+
 def main(argv: list[str]) -> int:
     from symbolink.kb import load_knowledge
 
@@ -326,13 +262,9 @@ def main(argv: list[str]) -> int:
     against = argv[argv.index("--against") + 1] if "--against" in argv else None
     generator = "wrk" if shutil.which("wrk") else "httpx (asyncio, separate process)"
     if "--floor" in argv:
-        with tempfile.TemporaryDirectory() as cache_dir:
-            load_knowledge(cache_dir=cache_dir)
-            floor = bench_floor(cache_dir, ROUNDS, against)
-        print(f"The floor: 1 worker, {CONNECTIONS} connections, {DURATION} s each, {generator}")
-        print_floor(floor)
-        print(json.dumps({"name": "http_floor", "generator": generator, "floor": floor}))
-        return 0
+        from _http_floor import run_floor
+
+        return run_floor(against, generator)
     with tempfile.TemporaryDirectory() as cache_dir:
         load_knowledge(cache_dir=cache_dir)  # reason once; the servers start warm
         (one,) = bench_server(1, cache_dir)
@@ -345,23 +277,7 @@ def main(argv: list[str]) -> int:
     s1, s2 = summary(one), summary(two)
 
     print(f"HTTP on loopback, {CONNECTIONS} connections, {DURATION} s each, generator: {generator}")
-    rows = [
-        (1, "POST /v1/translate", one["translate"]),
-        (1, "GET /healthz (trivial)", one["trivial"]),
-    ]
-    rows += round_rows(uncached_rounds, "")
-    rows += [
-        (2, "POST /v1/translate", two["translate"]),
-        (2, "GET /healthz (trivial)", two["trivial"]),
-    ]
-    rows += [
-        (2, "POST /v1/translate (no cache)", two_uncached["translate"]),
-        (2, "GET /healthz (no-cache server)", two_uncached["trivial"]),
-        (1, f"POST /v1/translate (no cache), {LIGHT_CONNECTIONS} conn.", light),
-    ]
-    if ab is not None:
-        rows += round_rows(ab["baseline"], ", baseline") + round_rows(ab["this"], ", this")
-    print_rows(rows)
+    print_rows(table_rows(one, uncached_rounds, two, two_uncached, light, ab))
     uncached = uncached_figures(uncached_rounds)
     print_ratios(s1, s2, uncached, parts)
     figures: dict[str, Any] = {"name": "http", **s1, **uncached, "breakdown_us": parts}
