@@ -26,23 +26,20 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import contextlib
 import json
 import random
-import statistics
 import sys
 import tempfile
 import time
-from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
 
 import httpx
 import psutil
+from _load_client import ENDPOINTS, Recorder, run_load
 from symbolink.service.local_server import free_port, start_server, stop_server, wait_ready
 
 ROOT = Path(__file__).resolve().parents[1]
-ENDPOINTS = ("translate", "check", "execute")
 TINY = {"step_timeout": 0.05, "dt": 0.01, "rank_samples": 0}
 TOOLS = ("spatula", "spatula.blade", None)
 
@@ -107,130 +104,70 @@ def build_pool(base: str, size: int, rng: random.Random) -> dict[str, list[bytes
     return {"translate": translate, "check": check, "execute": execute}
 
 
-class Recorder:
-    """Latencies [s] and outcomes per endpoint."""
-
-    def __init__(self) -> None:
-        self.latency: dict[str, list[float]] = defaultdict(list)
-        self.status: dict[str, Counter] = defaultdict(Counter)
-        self.errors: Counter = Counter()
-
-    def summary(self) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for endpoint in ENDPOINTS:
-            samples = sorted(self.latency[endpoint])
-            if not samples:
-                continue
-            out[endpoint] = {
-                "requests": len(samples),
-                "status": {str(k): v for k, v in sorted(self.status[endpoint].items())},
-                "p50_ms": round(1000 * _quantile(samples, 0.50), 2),
-                "p90_ms": round(1000 * _quantile(samples, 0.90), 2),
-                "p99_ms": round(1000 * _quantile(samples, 0.99), 2),
-                "max_ms": round(1000 * samples[-1], 2),
-                "mean_ms": round(1000 * statistics.fmean(samples), 2),
-            }
-        return out
-
-
-def _quantile(ordered: list[float], q: float) -> float:
-    index = min(len(ordered) - 1, max(0, round(q * (len(ordered) - 1))))
-    return ordered[index]
-
-
-class Connection:
-    """A minimal HTTP/1.1 keep-alive client connection (asyncio streams): a pure-Python client
-    such as httpx tops out near 400 requests/s here, far below the server, and would measure
-    itself; this one sends a POST and reads the status, headers and ``Content-Length`` body."""
-
-    def __init__(self, host: str, port: int) -> None:
-        self.host = host
-        self.port = port
-        self.reader: asyncio.StreamReader | None = None
-        self.writer: asyncio.StreamWriter | None = None
-
-    async def post(self, path: bytes, body: bytes) -> int:
-        if self.writer is None:
-            self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
-        assert self.reader is not None
-        self.writer.write(
-            b"POST %s HTTP/1.1\r\nHost: %s\r\nContent-Type: application/json\r\n"
-            b"Content-Length: %d\r\n\r\n%s" % (path, self.host.encode(), len(body), body)
-        )
-        head = await self.reader.readuntil(b"\r\n\r\n")
-        status = int(head[9:12])
-        length = 0
-        close = False
-        for line in head.split(b"\r\n")[1:]:
-            name, _, value = line.partition(b":")
-            name = name.strip().lower()
-            if name == b"content-length":
-                length = int(value)
-            elif name == b"connection" and value.strip().lower() == b"close":
-                close = True
-        await self.reader.readexactly(length)
-        if close:
-            await self.close()
-        return status
-
-    async def close(self) -> None:
-        if self.writer is not None:
-            self.writer.close()
-            with contextlib.suppress(OSError):
-                await self.writer.wait_closed()
-        self.reader = self.writer = None
-
-
-async def run_load(
+def warm_up(
     base: str,
     pool: dict[str, list[bytes]],
-    count: int,
-    connections: int,
-    weights: list[float],
+    args: argparse.Namespace,
     rng: random.Random,
     deadline: float,
-    recorder: Recorder | None,
-) -> float:
-    """Send ``count`` requests over ``connections`` connections; returns the wall time [s]."""
-    host, port = base.removeprefix("http://").split(":")
-    plan = [rng.choices(ENDPOINTS, weights)[0] for _ in range(count)]
-    bodies = [rng.choice(pool[endpoint]) for endpoint in plan]
-    paths = {endpoint: f"/v1/{endpoint}".encode() for endpoint in ENDPOINTS}
-    next_index = 0
+) -> None:
+    """Every body of the pool once per endpoint (fills the answer cache), then the mix."""
+    for endpoint in ENDPOINTS:
+        asyncio.run(
+            run_load(
+                base,
+                {endpoint: pool[endpoint]},
+                len(pool[endpoint]),
+                min(args.connections, 16),
+                [1.0 if e == endpoint else 0.0 for e in ENDPOINTS],
+                rng,
+                deadline,
+                None,
+            )
+        )
+    asyncio.run(
+        run_load(base, pool, args.warmup, args.connections, args.weights, rng, deadline, None)
+    )
 
-    async def worker() -> None:
-        nonlocal next_index
-        connection = Connection(host, int(port))
-        try:
-            while next_index < count and time.monotonic() < deadline:
-                i = next_index
-                next_index += 1
-                endpoint = plan[i]
-                started = time.perf_counter()
-                try:
-                    status: int | str = await asyncio.wait_for(
-                        connection.post(paths[endpoint], bodies[i]), timeout=30
-                    )
-                except (
-                    TimeoutError,
-                    OSError,
-                    asyncio.IncompleteReadError,
-                    asyncio.LimitOverrunError,
-                    ValueError,
-                ) as error:
-                    status = "error"
-                    await connection.close()
-                    if recorder is not None:
-                        recorder.errors[type(error).__name__] += 1
-                if recorder is not None:
-                    recorder.latency[endpoint].append(time.perf_counter() - started)
-                    recorder.status[endpoint][status] += 1
-        finally:
-            await connection.close()
 
-    started = time.perf_counter()
-    await asyncio.gather(*(worker() for _ in range(connections)))
-    return time.perf_counter() - started
+def figures(
+    args: argparse.Namespace,
+    pool: dict[str, list[bytes]],
+    recorder: Recorder,
+    wall: float,
+    rss: tuple[int, int],
+    metrics: str,
+) -> dict[str, Any]:
+    """The measured run's figures: requests, errors, latencies, RSS [MiB] before and after."""
+    rss_before, rss_after = rss
+    sent = sum(len(v) for v in recorder.latency.values())
+    non_2xx = sum(
+        count
+        for counter in recorder.status.values()
+        for status, count in counter.items()
+        if not (isinstance(status, int) and 200 <= status < 300)
+    )
+    return dict(
+        requests=sent,
+        requested=args.requests,
+        connections=args.connections,
+        mix=args.mix,
+        cache="off" if args.no_cache else "on (pool sent during warm-up)",
+        pool={k: len(v) for k, v in pool.items()},
+        wall_s=round(wall, 2),
+        throughput_rps=round(sent / wall, 1) if wall else None,
+        errors=non_2xx + sum(recorder.errors.values()),
+        connection_errors=dict(recorder.errors),
+        endpoints=recorder.summary(),
+        rss_before_mib=round(rss_before / 2**20, 1),
+        rss_after_mib=round(rss_after / 2**20, 1),
+        rss_growth=round(rss_after / rss_before - 1.0, 4),
+        server_5xx=sum(
+            float(line.rsplit(" ", 1)[1])
+            for line in metrics.splitlines()
+            if line.startswith("symbolink_http_requests_total{") and 'status="5' in line
+        ),
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -254,28 +191,7 @@ def main(argv: list[str] | None = None) -> int:
         wait_ready(base, process, timeout=max(1.0, deadline - time.monotonic()))
         server = psutil.Process(process.pid)
         pool = build_pool(base, args.pool, rng)
-        warm_pool = {
-            "translate": pool["translate"],
-            "check": pool["check"],
-            "execute": pool["execute"],
-        }
-        # Warm-up: every translate body once (fills the answer cache), then the mix.
-        for endpoint in ENDPOINTS:
-            asyncio.run(
-                run_load(
-                    base,
-                    {endpoint: warm_pool[endpoint]},
-                    len(warm_pool[endpoint]),
-                    min(args.connections, 16),
-                    [1.0 if e == endpoint else 0.0 for e in ENDPOINTS],
-                    rng,
-                    deadline,
-                    None,
-                )
-            )
-        asyncio.run(
-            run_load(base, pool, args.warmup, args.connections, args.weights, rng, deadline, None)
-        )
+        warm_up(base, pool, args, rng, deadline)
         rss_before = server.memory_info().rss
         recorder = Recorder()
         wall = asyncio.run(
@@ -293,35 +209,9 @@ def main(argv: list[str] | None = None) -> int:
         rss_after = server.memory_info().rss
         with httpx.Client(base_url=base, timeout=10) as http:
             metrics = http.get("/metrics").text
-        sent = sum(len(v) for v in recorder.latency.values())
-        non_2xx = sum(
-            count
-            for counter in recorder.status.values()
-            for status, count in counter.items()
-            if not (isinstance(status, int) and 200 <= status < 300)
-        )
+        result.update(figures(args, pool, recorder, wall, (rss_before, rss_after), metrics))
         growth = rss_after / rss_before - 1.0
-        result.update(
-            requests=sent,
-            requested=args.requests,
-            connections=args.connections,
-            mix=args.mix,
-            cache="off" if args.no_cache else "on (pool sent during warm-up)",
-            pool={k: len(v) for k, v in pool.items()},
-            wall_s=round(wall, 2),
-            throughput_rps=round(sent / wall, 1) if wall else None,
-            errors=non_2xx + sum(recorder.errors.values()),
-            connection_errors=dict(recorder.errors),
-            endpoints=recorder.summary(),
-            rss_before_mib=round(rss_before / 2**20, 1),
-            rss_after_mib=round(rss_after / 2**20, 1),
-            rss_growth=round(growth, 4),
-            server_5xx=sum(
-                float(line.rsplit(" ", 1)[1])
-                for line in metrics.splitlines()
-                if line.startswith("symbolink_http_requests_total{") and 'status="5' in line
-            ),
-        )
+        sent = result["requests"]
         result["ok"] = bool(
             sent == args.requests and result["errors"] == 0 and growth <= args.rss_tolerance
         )
