@@ -172,6 +172,23 @@ def check_valid(rng: random.Random, gen: Generator) -> tuple[str, Outcome]:
 FAMILIES = (("valid", 0.3), ("mutated", 0.5), ("extreme", 0.12), ("bytes", 0.08))
 
 
+def one_input(rng: random.Random, gen: Generator, family: str, path: str) -> tuple[str, Outcome]:
+    """One input of ``family`` (``path``: the scratch file raw bytes are read from) and how the
+    grammar read it."""
+    gen.variables.clear()
+    if family == "valid":
+        return check_valid(rng, gen)
+    base = gen.bare()[0] if rng.random() < 0.7 else gen.plan()[0]
+    if family == "mutated":
+        text = mutate(rng, base)
+        return text, read(text)
+    if family == "extreme":
+        text = extreme(rng, base)
+        return text, read(text)
+    data = random_bytes(rng, base)
+    return data.decode("latin-1"), read_bytes(data, path)
+
+
 def run(n: int, seed: int, log=print) -> dict[str, object]:
     """Read ``n`` inputs from the four families; return the summary (see the module doc)."""
     rng = random.Random(seed)
@@ -189,21 +206,7 @@ def run(n: int, seed: int, log=print) -> dict[str, object]:
     try:
         for _ in range(n):
             family = rng.choices([f for f, _ in FAMILIES], weights)[0]
-            gen.variables.clear()
-            if family == "valid":
-                text, outcome = check_valid(rng, gen)
-            else:
-                base = gen.bare()[0] if rng.random() < 0.7 else gen.plan()[0]
-                if family == "mutated":
-                    text = mutate(rng, base)
-                    outcome = read(text)
-                elif family == "extreme":
-                    text = extreme(rng, base)
-                    outcome = read(text)
-                else:
-                    data = random_bytes(rng, base)
-                    text = data.decode("latin-1")
-                    outcome = read_bytes(data, path)
+            text, outcome = one_input(rng, gen, family, path)
             by_family[family] += 1
             counts[outcome.kind] += 1
             times.append(outcome.seconds)
@@ -234,6 +237,21 @@ def run(n: int, seed: int, log=print) -> dict[str, object]:
         "median_s": round(times[len(times) // 2] if times else 0.0, 6),
         "wall_s": round(elapsed, 1),
     }
+    _print_summary(summary, counts, problems, examples, slowest[1], log)
+    return summary
+
+
+def _print_summary(
+    summary: dict, counts: Counter, problems: Counter, examples: list, slowest: str, log
+) -> None:
+    """The run's counts, broken properties with examples, and the time per input."""
+    n, seed, by_family, elapsed = (
+        summary["inputs"],
+        summary["seed"],
+        summary["families"],
+        summary["wall_s"],
+    )
+    p99 = summary["p99_s"]
     log(f"{n} inputs (seed {seed}) in {elapsed:.1f} s: {dict(by_family)}")
     log(f"{'parsed':36} {counts['parsed']:8d}")
     log(f"{'GrammarError':36} {counts['grammar_error']:8d}")
@@ -245,9 +263,8 @@ def run(n: int, seed: int, log=print) -> dict[str, object]:
         log(f"  e.g. [{example['family']}] {example['problem'][:150]}")
         log(f"       input {example['input']!r}")
     log(f"{'time per input: median [ms]':36} {1000 * summary['median_s']:8.3f}")
-    log(f"{'time per input: p99 [ms]':36} {1000 * p99:8.3f}")
-    log(f"{'time per input: max [ms]':36} {1000 * summary['max_s']:8.1f}  ({slowest[1]})")
-    return summary
+    log(f"{'time per input: p99 [ms]':36} {1000 * p99:8.2f}")
+    log(f"{'time per input: max [ms]':36} {1000 * summary['max_s']:8.1f}  ({slowest})")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -101,6 +101,26 @@ def create_app(
         work=WorkPool(settings.worker_threads, settings.max_queued),
         executions=ExecutionPool(settings),
     )
+    app = FastAPI(
+        title="symbolink",
+        version=__version__,
+        description=DESCRIPTION,
+        lifespan=_lifespan(services, knowledge),
+        docs_url=None,  # served offline by install_api_docs
+        redoc_url=None,  # not served: ReDoc fetches its logo from a CDN (api_docs.py)
+        # FastAPI's native OpenTelemetry hooks are off: the service's metrics are Prometheus
+        # (metrics.py), and the hooks asked the global providers on every request.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
+    )
+    app.state.services = services
+    _install_routes_and_middleware(app, settings, metrics)
+    return app
+
+
+def _lifespan(services: Services, knowledge: KnowledgeBase | None):
+    """The app's lifespan: the first load of the knowledge base (or ``knowledge``), the robot's
+    preload and the ontology watcher while it serves; the pools closed when it stops."""
+    settings, state = services.settings, services.state
 
     async def initial_load() -> None:
         # A failure is logged and kept by the state; /readyz answers 503 with the reason.
@@ -127,18 +147,11 @@ def create_app(
                 services.work.close()
                 await services.executions.close()
 
-    app = FastAPI(
-        title="symbolink",
-        version=__version__,
-        description=DESCRIPTION,
-        lifespan=lifespan,
-        docs_url=None,  # served offline by install_api_docs
-        redoc_url=None,  # not served: ReDoc fetches its logo from a CDN (api_docs.py)
-        # FastAPI's native OpenTelemetry hooks are off: the service's metrics are Prometheus
-        # (metrics.py), and the hooks asked the global providers on every request.
-        telemetry={"tracing": False, "metrics": False, "logs": False},
-    )
-    app.state.services = services
+    return lifespan
+
+
+def _install_routes_and_middleware(app: FastAPI, settings: Settings, metrics: Metrics) -> None:
+    """The routers, the problem handlers, the offline API docs and the middleware stack."""
     routers = [m.router for m in (translate, check, execute, kb, health, problems)]
     from .routers.viewers import VIEWER_ROUTERS  # the studio's read-only routers
 
@@ -163,7 +176,6 @@ def create_app(
         metrics=metrics,
         routes=[route.path for router in routers for route in router.routes],
     )
-    return app
 
 
 def create_app_from_env() -> FastAPI:
