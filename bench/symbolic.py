@@ -58,6 +58,26 @@ def parse_figures(text: str, n: int = 3000) -> tuple[np.ndarray, np.ndarray, flo
     return ours, baseline, float(np.median(ours) / np.median(baseline))
 
 
+def print_parse_only(
+    parse_ratio: float, cram_ratio: float, cram_ours: np.ndarray, cram_base: np.ndarray
+) -> None:
+    """``--parse-only``: the two parse ratios and the CRAM styles' parse times [µs]."""
+    print(f"parse ratio, paper designator: {parse_ratio:.3f} (target <= 1.5)")
+    print(f"parse ratio, CRAM styles:      {cram_ratio:.3f} (target <= 1.5)")
+    print(
+        json.dumps(
+            {
+                "name": "symbolic-parse",
+                "parse_ratio": round(parse_ratio, 3),
+                "cram_parse_ratio": round(cram_ratio, 3),
+                "cram_parse_us": percentiles(cram_ours),
+                "cram_bare_lark_us": percentiles(cram_base),
+                "baseline": "bare lark LALR parse",
+            }
+        )
+    )
+
+
 def main() -> None:
     from symbolink.grammar import parse_file
     from symbolink.kb import load_knowledge, translate_plan
@@ -65,20 +85,7 @@ def main() -> None:
     ours, baseline, parse_ratio = parse_figures(PAPER_DESIGNATOR)
     cram_ours, cram_base, cram_ratio = parse_figures(CRAM_STYLES, 1000)
     if "--parse-only" in sys.argv[1:]:
-        print(f"parse ratio, paper designator: {parse_ratio:.3f} (target <= 1.5)")
-        print(f"parse ratio, CRAM styles:      {cram_ratio:.3f} (target <= 1.5)")
-        print(
-            json.dumps(
-                {
-                    "name": "symbolic-parse",
-                    "parse_ratio": round(parse_ratio, 3),
-                    "cram_parse_ratio": round(cram_ratio, 3),
-                    "cram_parse_us": percentiles(cram_ours),
-                    "cram_bare_lark_us": percentiles(cram_base),
-                    "baseline": "bare lark LALR parse",
-                }
-            )
-        )
+        print_parse_only(parse_ratio, cram_ratio, cram_ours, cram_base)
         return
 
     with tempfile.TemporaryDirectory() as cache:
