@@ -47,6 +47,7 @@ from .damper_kernel import (
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 from .pair_queries import PairQueries
 from .projection import damped_command
+from .result_views import take_witnesses
 from .shape_reach import shape_reach, support_masks
 from .tool_motion import no_tool_terms
 
@@ -283,7 +284,14 @@ class CollisionDampers:
     def _witnesses(self, pairs: np.ndarray) -> None:
         """Coal's normal n (shape 1 to 2) and witness points p₁, p₂ [m] of ``pairs`` (indices)
         at this cycle's measurement, into the row buffers (p₂ only where shape 2 moves)."""
-        results, static = self._queries.results, self._static_list
+        queries = self._queries
+        if queries.view is not None:  # the same doubles, copied by one compiled loop
+            take_witnesses(
+                queries.view, queries.stride, pairs, self._static_second, self._normals,
+                self._points,
+            )  # fmt: skip
+            return
+        results, static = queries.results, self._static_list
         normals, points = self._normals, self._points
         for row, index in enumerate(pairs.tolist()):
             result = results[index]

@@ -8,7 +8,9 @@ pairs on (the first cycles after a jump of the configuration flag dozens) by one
 order — so the same distances and the same GJK warm starts (coal starts each pair's query from
 its previous one) — without a Python round trip per pair (~0.6 µs a pair less, for about 1 µs
 of mask). It also keeps each pair's coal result as a live view: indexing Pinocchio's result
-vector anew costs about 0.5 µs a pair.
+vector anew costs about 0.5 µs a pair; and, once verified on the first measurement of every
+pair, one flat view of the whole result vector (:mod:`.result_views`), from which compiled
+loops copy the batch's distances and the dampers' witness points.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from .damper_kernel import pair_map
+from .result_views import result_view, take_distances
 
 #: From this many pairs on, :meth:`PairQueries.some` computes them in one call.
 BATCHED_QUERIES = 4
@@ -38,6 +41,11 @@ class PairQueries:
         self._every = np.zeros((ngeoms, ngeoms), dtype=bool)
         pair_map(np.arange(len(pairs)), self._ends, self._every)
         self._masked = False  # whether the data's active pairs are a batch's, not every pair
+        #: :func:`.result_views.result_view` of :attr:`results` (None: not verified, or the
+        #: bindings' layout differs) and its stride [doubles]
+        self.view: np.ndarray | None = None
+        self.stride = 0
+        self._viewed = False  # whether the view has been tried (on the first measurement)
 
     def all(self) -> np.ndarray:
         """Every pair's signed distance [m] (geometry placements already updated)."""
@@ -45,6 +53,11 @@ class PairQueries:
             self._geometry_data.setActiveCollisionPairs(self._geometry, self._every, True)
             self._masked = False
         pin.computeDistances(self._geometry, self._geometry_data)
+        if not self._viewed:  # every result now holds a measurement: verify the view on it
+            self._viewed = True
+            found = result_view(self.results)
+            if found is not None:
+                self.view, self.stride = found
         return np.array([r.min_distance for r in self.results])
 
     def some(self, pairs: np.ndarray, distances: np.ndarray) -> None:
@@ -56,6 +69,9 @@ class PairQueries:
             geometry_data.setActiveCollisionPairs(geometry, self._map, True)
             self._masked = True
             pin.computeDistances(geometry, geometry_data)
+            if self.view is not None:
+                take_distances(self.view, self.stride, pairs, distances)
+                return
             results = self.results
             for i in pairs.tolist():
                 distances[i] = results[i].min_distance
