@@ -47,11 +47,12 @@ from .damper_kernel import (
 from .distance_record import DistanceRecord as DistanceRecord  # re-exported (run.py)
 from .pair_queries import PairQueries
 from .projection import damped_command
-from .result_views import take_witnesses
 from .shape_reach import shape_reach, support_masks
 from .tool_motion import no_tool_terms
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_NO_VIEW = np.zeros(1)  # damped_command's view argument where there is none (stride 0)
+_NO_VIEW.flags.writeable = False
 
 
 class CollisionDampers:
@@ -100,7 +101,6 @@ class CollisionDampers:
         self._active_count = 0
         #: how many pair distances were computed (the broad phase's work), for tests and benches
         self.queries = 0
-        self._static_list = self._static_second.tolist()
         self._normals = np.zeros((self.size, 3))  # rows()'s buffers
         self._points = np.zeros((2 * self.size, 3))
         self._trial_data = model.createData()  # the look-ahead of safe_fraction, its buffers
@@ -222,14 +222,19 @@ class CollisionDampers:
         limits: tuple,
         slack: float,
         dt: float,
-    ) -> tuple[np.ndarray, int, int]:
-        """:func:`.projection.damped_command` of ``qdot`` on every active pair's row (``limits``
-        the joint bounds' terms, ``slack`` [m/s]); the witness points from this cycle's coal
-        results, the joint Jacobians from ``data``."""
-        self._witnesses(self._active)
+    ) -> tuple:
+        """:func:`.projection.damped_command` ``(x, outcome, near)`` of ``qdot`` [rad/s] at ``q``
+        [rad] on every active pair's row (``limits`` the joint bounds' terms, ``slack`` [m/s],
+        ``dt`` [s]); the witness points from this cycle's coal results (read in the same call
+        where :mod:`.result_views` has a view), the joint Jacobians from ``data``."""
+        view, stride = self._queries.view, self._queries.stride
+        if view is None:
+            self._witnesses(self._active)
+            view, stride = _NO_VIEW, 0
         return damped_command(
-            qdot, self._normals, self._points, data.J, self._masks, self._static_second,
-            self._active, self.distances, self._safety, self._gain_per_span, self.pair_reach,
+            qdot, view, stride, self._normals, self._points, data.J, self._masks,
+            self._static_second, self._active, self.distances, self._safety, self._gain_per_span,
+            self.pair_reach,
             q, *limits, slack, dt, PENETRATION_TOLERANCE, self._near, self._floors,
             self._trial_q, self._approach, *self.tools,
         )  # fmt: skip
@@ -284,18 +289,4 @@ class CollisionDampers:
     def _witnesses(self, pairs: np.ndarray) -> None:
         """Coal's normal n (shape 1 to 2) and witness points p₁, p₂ [m] of ``pairs`` (indices)
         at this cycle's measurement, into the row buffers (p₂ only where shape 2 moves)."""
-        queries = self._queries
-        if queries.view is not None:  # the same doubles, copied by one compiled loop
-            take_witnesses(
-                queries.view, queries.stride, pairs, self._static_second, self._normals,
-                self._points,
-            )  # fmt: skip
-            return
-        results, static = queries.results, self._static_list
-        normals, points = self._normals, self._points
-        for row, index in enumerate(pairs.tolist()):
-            result = results[index]
-            normals[row] = result.normal
-            points[2 * row] = result.getNearestPoint1()
-            if not static[index]:  # a scene object's witness point moves with no joint
-                points[2 * row + 1] = result.getNearestPoint2()
+        self._queries.witnesses(pairs, self._static_second, self._normals, self._points)

@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from .damper_kernel import pair_map
-from .result_views import result_view, take_distances
+from .result_views import result_view, take_distances, take_witnesses
 
 #: From this many pairs on, :meth:`PairQueries.some` computes them in one call.
 BATCHED_QUERIES = 4
@@ -79,3 +79,20 @@ class PairQueries:
         compute = pin.computeDistance
         for i in pairs.tolist():
             distances[i] = compute(geometry, geometry_data, i).min_distance
+
+    def witnesses(
+        self, pairs: np.ndarray, static_second: np.ndarray, normals: np.ndarray, points: np.ndarray
+    ) -> None:
+        """The normal n (shape 1 to 2) of each of ``pairs`` (indices) into row r of ``normals``
+        (rows, 3), its witness points p₁, p₂ [m] into rows 2r, 2r + 1 of ``points`` (p₂ only
+        where ``static_second`` is False: shape 2 moves), from this cycle's results."""
+        if self.view is not None:  # the same doubles, copied by one compiled loop
+            take_witnesses(self.view, self.stride, pairs, static_second, normals, points)
+            return
+        results = self.results
+        for row, index in enumerate(pairs.tolist()):
+            result = results[index]
+            normals[row] = result.normal
+            points[2 * row] = result.getNearestPoint1()
+            if not static_second[index]:  # a scene object's witness point moves with no joint
+                points[2 * row + 1] = result.getNearestPoint2()

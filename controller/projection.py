@@ -14,6 +14,7 @@ import numpy as np
 from .damper_kernel import approach_bounds, approach_into, damper_limits, damper_rows, near_pairs
 from .jit import kernel
 from .qp_kernel import joint_bounds
+from .result_views import take_witnesses
 from .spectral import cholesky, cholesky_solve
 
 #: [m/s] / [rad/s] rounding allowed when the closed-form projection's KKT conditions are checked
@@ -188,6 +189,8 @@ def damper_projection(
 @kernel
 def damped_command(
     qdot: np.ndarray,
+    view: np.ndarray,
+    stride: int,
     normals: np.ndarray,
     points: np.ndarray,
     jacobian: np.ndarray,
@@ -217,13 +220,17 @@ def damped_command(
     """The dampers' part of the DLS cycle once some row might be violated, in one call (its
     arguments flat: a tuple costs the dispatcher about 1 µs to type): the ``active`` pairs'
     ``h`` (:func:`.damper_kernel.damper_limits`) and rows ``G``
-    (:func:`.damper_kernel.damper_rows` of the witnesses ``normals``, ``points``, the joint
+    (:func:`.damper_kernel.damper_rows` of the witnesses ``normals``, ``points``, first copied
+    there from coal's results by :func:`.result_views.take_witnesses` where ``stride`` > 0
+    gives their ``view``, else already there; the joint
     Jacobians, ``masks``, ``static_second``), then :func:`damper_projection` (joint bounds'
     terms q_lo, q_hi [rad], v_max [rad/s], 1/dt [1/s]). ``(x, outcome, near)``: when projected,
     ``approach`` is :func:`.damper_kernel.approach_into` of x and ``near`` its
     :func:`.damper_kernel.near_pairs` count (cycle ``dt`` [s], ``tolerance`` [m], writing
     ``near``, ``floors``, ``trial``; the tool terms ``table``, ``poses``, ``jacobians``); else
     ``near`` is 0 and nothing is written."""
+    if stride:
+        take_witnesses(view, stride, active, static_second, normals, points)
     h = damper_limits(active, distances, safety, gain_per_span)
     G = damper_rows(normals, points, jacobian, masks, active, static_second)
     limits = (q_lower, q_upper, v_max, inverse_dt)

@@ -55,19 +55,35 @@ def test_the_view_is_verified_on_the_first_measurement_and_reads_what_the_bindin
 
 
 def test_the_dampers_witness_rows_equal_the_bindings(robot, model):
-    """CollisionDampers.rows through the view equals the rows from the bindings' loop."""
+    """CollisionDampers.rows and .damped through the view equal them from the bindings' loop
+    (every pair's rows; the projection of random commands where some pair is active)."""
+    rng = np.random.default_rng(3)
     dampers = CollisionDampers(model, robot.model)
+    queries = dampers._queries
     data = robot.model.createData()
-    q = np.array(robot.q_lower + robot.q_upper) / 2
-    pin.computeJointJacobians(robot.model, data, q)
-    pin.updateFramePlacements(robot.model, data)
-    dampers.measure(data, q)
-    assert dampers._queries.view is not None
+    limits = (robot.q_lower, robot.q_upper, robot.velocity_limit, 200.0)
     pairs = np.arange(dampers.size)
-    viewed, _ = dampers.rows(data, pairs)
-    dampers._queries.view = None  # the bindings' loop
-    bound, _ = dampers.rows(data, pairs)
-    np.testing.assert_array_equal(viewed, bound)
+    projected = 0
+    for _ in range(3000):
+        q = pin.randomConfiguration(robot.model)
+        pin.computeJointJacobians(robot.model, data, q)
+        dampers.measure(data)
+        if not dampers.active:
+            continue
+        view = queries.view
+        assert view is not None
+        qdot = rng.uniform(-1.0, 1.0, robot.nq) * robot.velocity_limit
+        viewed = dampers.rows(data, pairs)[0], dampers.damped(q, qdot, data, limits, 1e-12, 0.005)
+        queries.view = None  # the bindings' loop
+        bound = dampers.rows(data, pairs)[0], dampers.damped(q, qdot, data, limits, 1e-12, 0.005)
+        queries.view = view
+        np.testing.assert_array_equal(viewed[0], bound[0])
+        np.testing.assert_array_equal(viewed[1][0], bound[1][0])
+        assert viewed[1][1:] == bound[1][1:]
+        projected += viewed[1][1] == 1
+        if projected == 10:
+            break
+    assert projected == 10  # commands were projected
 
 
 def test_no_view_where_the_results_are_not_in_the_vectors_order(robot, model):
