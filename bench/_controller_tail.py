@@ -18,6 +18,12 @@ Per configuration the median over the repeats of its CPU time is its determinist
 sample's wall time above its configuration's median CPU time by more than ``--preempt`` µs
 counts as preempted. Prints the classes of the top 1 % / 0.1 % (of all samples, and of the
 per-configuration costs) and, last, a JSON line.
+
+``--baseline DIR`` (another checkout, imported as ``bench/_controller_ab.py`` does) instead
+compares the per-configuration costs of the two controllers: ``--repeats`` passes of each over
+the same configurations, not interleaved with other series, the two alternating pass by pass
+(fresh controllers warmed the same way); prints the cost percentiles of both, the median cost
+of each class (this checkout's classification) in both and, last, a JSON line.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import argparse
 import json
 import sys
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 from _timing import percentiles
@@ -207,6 +214,42 @@ def summary(records, wall, cpu, faults, preempt: float) -> dict:
     return out
 
 
+def cost_ab(step, robot, scene, warm, timed, labels, baseline_dir, repeats: int) -> dict:
+    """Per-configuration CPU cost [µs] of this checkout's DLS cycle and the baseline's
+    (module docstring, ``--baseline``), overall and per class."""
+    from _controller_ab import load_baseline
+
+    baseline = load_baseline(baseline_dir)
+    base_robot, base_scene = baseline.load_robot(), baseline.load_scene()
+
+    def fresh(new: bool):
+        if new:
+            return warmed(step, robot, scene, warm).command
+        controller = baseline.StepController(
+            step, base_robot, base_scene, baseline.ExecutionOptions()
+        )
+        for q in warm:
+            controller.command(q)
+        return controller.command
+
+    cpu = {True: np.empty((repeats, len(timed))), False: np.empty((repeats, len(timed)))}
+    for r in range(repeats):
+        for new in (True, False) if r % 2 == 0 else (False, True):
+            fn = fresh(new)
+            time_calls(fn, timed, cpu[new][r], (fn, warm[-1]))
+    cost = {"new": np.median(cpu[True], axis=0), "baseline": np.median(cpu[False], axis=0)}
+    out: dict = {name: percentiles(values) for name, values in cost.items()}
+    out["classes"] = {}
+    for name in sorted(set(labels), key=lambda n: -(labels == n).sum()):
+        mask = labels == name
+        out["classes"][name] = {
+            "share": round(float(mask.mean()), 4),
+            "new_us": round(float(np.median(cost["new"][mask])), 1),
+            "baseline_us": round(float(np.median(cost["baseline"][mask])), 1),
+        }
+    return out
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=10)
@@ -215,6 +258,7 @@ def main() -> int:
     parser.add_argument(
         "--no-settle", action="store_true", help="no untimed repeat before each block (old)"
     )
+    parser.add_argument("--baseline", type=Path, help="compare costs with another checkout")
     args = parser.parse_args()
     robot, scene, step = load_robot(), load_scene(), approach_step()
     controller = StepController(step, robot, scene, ExecutionOptions())
@@ -223,6 +267,16 @@ def main() -> int:
     )
     warm, timed = configurations[:WARMUP], configurations[WARMUP:]
     records = classify(step, robot, scene, warm, timed)
+    if args.baseline is not None:
+        labels = np.array([label(r) for r in records])
+        result = cost_ab(
+            step, robot, scene, warm, timed, labels, args.baseline.resolve(), args.repeats
+        )
+        print(f"per-configuration CPU cost µs: new {result['new']}, baseline {result['baseline']}")
+        for name, figures in list(result["classes"].items())[:16]:
+            print(f"{name:32} {figures}")
+        print(json.dumps({"name": "controller_cost_ab", **result}))
+        return 0
     wall, cpu, faults = timing(
         step, robot, scene, warm, timed, args.repeats, args.interleave, not args.no_settle
     )
