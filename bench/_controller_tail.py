@@ -205,6 +205,10 @@ def summary(records, wall, cpu, faults, preempt: float) -> dict:
         {"index": int(i), "class": str(labels[i]), "cpu_us": round(float(cost[i]), 1)}
         for i in slowest
     ]
+    # median CPU time [µs] by position in the bench's blocks (--interleave: after the others)
+    out["cpu_by_position_us"] = {
+        str(p): round(float(np.median(cpu[:, p::BLOCK])), 1) for p in (0, 1, 2, 5, 10, 20, 50)
+    }
     out["wall_us"], out["cpu_us"] = percentiles(flat_wall), percentiles(flat_cpu)
     out["cost_us"] = percentiles(cost)
     out["preempted_share"] = round(float(preempted.mean()), 4)
@@ -287,6 +291,7 @@ def main() -> int:
         print(f"{name:10} {figures}")
     print("slowest configurations:", result["slowest"])
     print(f"cost (per-configuration median CPU) µs: {result['cost_us']}")
+    print(f"median CPU by position in a block µs: {result['cpu_by_position_us']}")
     print(json.dumps({"name": "controller_tail", **result}))
     return 0
 
