@@ -190,7 +190,7 @@ class _Build(Transformer):
         span = Span(first.line, first.column, last.end_line, last.end_column - 1)
         items = children[2] if len(children) == 4 else []
         name = head.value
-        word = name.rpartition(":")[2].lower()  # bare_name(name), inlined: once per list
+        word = bare_name(name)
         if word in QUANTIFIERS:
             return _designator(word, head, items, span)
         if word == "perform":
