@@ -94,8 +94,11 @@ async def watch_ontology(
         if settled or all(mark is None for mark in now):
             continue
         settled = True
-        digest, files = await anyio.to_thread.run_sync(closure_digest, path, files)
-        seen = fingerprint(files)  # the closure may have gained or lost files
+        digest, read = await anyio.to_thread.run_sync(closure_digest, path, files)
+        if read != files:  # the closure gained or lost files: look at them once more
+            files, seen, settled = read, fingerprint(read), False
+        # else ``seen`` stays the marks taken before the read, so a save that lands while the
+        # closure is read is still a change at the next poll.
         current = state.current
         if digest is None or digest == attempted:
             continue
