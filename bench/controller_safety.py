@@ -44,6 +44,7 @@ import json
 import sys
 import time
 from collections import Counter
+from dataclasses import dataclass, field
 
 import numpy as np
 from _safety_cases import random_case
@@ -69,6 +70,36 @@ def _percentiles(samples: list[float]) -> dict[str, float]:
     }
 
 
+@dataclass
+class _Tally:
+    """What the cases run so far found."""
+
+    violations: Counter[str] = field(default_factory=Counter)
+    features: Counter[str] = field(default_factory=Counter)
+    nan: int = 0
+    cycles: int = 0
+    reached: int = 0
+    worst_speed: float = 0.0
+    worst_excursion: float = 0.0
+    walls: list[float] = field(default_factory=list)
+    messages: list[str] = field(default_factory=list)
+
+    def add(self, case, result, log) -> None:
+        """Count one case's ``result``; its first messages (up to 10 in all) logged now."""
+        self.violations.update(result.violations)
+        self.features.update(case.features)
+        self.nan += result.nan
+        self.cycles += result.cycles
+        self.reached += result.reached
+        self.worst_speed = max(self.worst_speed, result.worst_speed)
+        self.worst_excursion = max(self.worst_excursion, result.worst_excursion)
+        self.walls.append(result.wall_s)
+        new = result.messages[: max(0, 10 - len(self.messages))]
+        for message in new:
+            log(f"  {message[:200]}", flush=True)  # as they happen: a long run is watched
+        self.messages += new
+
+
 def run(
     runs: int,
     seed: int,
@@ -81,54 +112,38 @@ def run(
     robot = load_robot()
     scene = load_scene()
     rng = np.random.default_rng(seed)
-    violations: Counter[str] = Counter()
-    features: Counter[str] = Counter()
-    nan = cycles = reached = 0
-    worst_speed = worst_excursion = 0.0
-    walls: list[float] = []
-    messages: list[str] = []
+    tally = _Tally()
     started = time.perf_counter()
     for index in range(skip):  # drawn (the stream stays the same) but not run
         random_case(rng, index, robot, scene, modes)
     for index in range(skip, runs):
         case = random_case(rng, index, robot, scene, modes)
         result = run_case(case, robot, record=record_every > 0 and index % record_every == 0)
-        violations.update(result.violations)
-        features.update(case.features)
-        nan += result.nan
-        cycles += result.cycles
-        reached += result.reached
-        worst_speed = max(worst_speed, result.worst_speed)
-        worst_excursion = max(worst_excursion, result.worst_excursion)
-        walls.append(result.wall_s)
-        for message in result.messages[: max(0, 10 - len(messages))]:
-            log(f"  {message[:200]}", flush=True)  # as they happen: a long run is watched
-        messages += result.messages[: max(0, 10 - len(messages))]
+        tally.add(case, result, log)
         if (index + 1) % 500 == 0:
             log(
-                f"  ... {index + 1} cases, violations {dict(+violations) or 0}, nan {nan}, "
-                f"{time.perf_counter() - started:.0f} s",
+                f"  ... {index + 1} cases, violations {dict(+tally.violations) or 0}, "
+                f"nan {tally.nan}, {time.perf_counter() - started:.0f} s",
                 flush=True,
             )
-    elapsed = time.perf_counter() - started
     summary = {
         "name": "controller_safety",
         "runs": runs - skip,
         "skipped": skip,
         "seed": seed,
-        "cycles": cycles,
+        "cycles": tally.cycles,
         "violations": {
-            key: violations[key]
+            key: tally.violations[key]
             for key in ("position", "velocity", "collision", "time-bound", "exception")
         },
         "modes": list(modes),
-        "nan": nan,
-        "reached": reached,
-        "worst_speed_ratio": round(worst_speed, 9),
-        "worst_excursion_rad": worst_excursion,
-        "wall_s": _percentiles(walls),
-        "features": dict(sorted(features.items())),
-        "elapsed_s": round(elapsed, 1),
+        "nan": tally.nan,
+        "reached": tally.reached,
+        "worst_speed_ratio": round(tally.worst_speed, 9),
+        "worst_excursion_rad": tally.worst_excursion,
+        "wall_s": _percentiles(tally.walls),
+        "features": dict(sorted(tally.features.items())),
+        "elapsed_s": round(time.perf_counter() - started, 1),
     }
     _log_summary(summary, log)
     return summary

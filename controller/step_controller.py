@@ -80,12 +80,7 @@ class StepController:
         self.rows = ChainRows(self.model, self.data, chains, frame_ids)
         #: the dead-zone mode's solve (levels as row ranges)
         self.cycle = DlsCycle(robot, opts, priority_levels(chains))
-        important = self.rows.batch.important  # the stacked row of each of the batch's rows
-        self._qp_rows: list[np.ndarray | None] = [
-            np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
-        ]
-        if len(self._qp_rows) == 1 and self._qp_rows[0].size == important.size:
-            self._qp_rows = [None]  # one level of all the batch's rows: no copy each cycle
+        self._qp_rows = self._qp_level_rows()
         #: the common dead-zone cycle (one level, no posture, no force rows, compiled kinds):
         #: the rows and their solve in one compiled call
         self._fused = (
@@ -102,22 +97,40 @@ class StepController:
         self._states: tuple[ChainState, ...] | None = None
         #: joint bounds and collision dampers (both modes); the chains' tools may touch their
         #: objects (and what those rest on)
-        self.safety = SafeCommand(
-            robot,
+        self.safety = self._safety(scene)
+
+    def _safety(self, scene: Scene) -> SafeCommand:
+        """The joint bounds and collision dampers of this step; the tool frames' motion bounds
+        the dampers' look-ahead (.tool_motion)."""
+        opts, step = self.options, self.step
+        safety = SafeCommand(
+            self.robot,
             scene,
             opts.dt,
             opts.dampers if opts.collisions else None,
             contact_pairs(step, scene),
             spring_pairs(step, scene),
-            fast=fast,
+            fast=self.fast,
         )
-        dampers = self.safety.dampers
-        if dampers is not None:  # the tool frames' motion bounds the look-ahead (.tool_motion)
+        dampers = safety.dampers
+        if dampers is not None:
             rows = self.rows
             dampers.tools = tool_terms(
                 self.model, dampers.collisions.geometry, rows.frame_ids, rows.tool_pose,
                 rows.tool_jacobian,
             )  # fmt: skip
+        return safety
+
+    def _qp_level_rows(self) -> list[np.ndarray | None]:
+        """Per priority level, the batch's rows (indices) that belong to it; ``[None]`` when
+        one level takes all of them (no copy each cycle)."""
+        important = self.rows.batch.important  # the stacked row of each of the batch's rows
+        rows: list[np.ndarray | None] = [
+            np.flatnonzero((important >= a) & (important < b)) for a, b in self.cycle.levels
+        ]
+        if len(rows) == 1 and rows[0].size == important.size:
+            return [None]
+        return rows
 
     # -- one cycle ------------------------------------------------------------------------------
     def _checked(self, q: np.ndarray) -> np.ndarray:

@@ -179,18 +179,9 @@ class ChainTask:
         stated_gains = constraint.control_gains
         gain = np.where(np.isnan(stated_gains), gain, stated_gains)
         gain_force = as_vector("gain_force", gain_force, 6)
-        if (gain < 0).any() or not np.isfinite(gain).all():
-            raise ControllerInputError(f"gain must be finite and >= 0 [1/s], got {gain.tolist()}")
-        if (gain_force < 0).any() or not np.isfinite(gain_force).all():
-            raise ControllerInputError(
-                f"gain_force must be finite and >= 0, got {gain_force.tolist()}"
-            )
-        if min(linear_tolerance, angular_tolerance, force_tolerance) < 0:
-            raise ControllerInputError("tolerances must be >= 0")
-        if not (force_margin >= 0 and np.isfinite(force_margin)):
-            raise ControllerInputError(
-                f"force_margin must be finite and >= 0 [N] / [N m], got {force_margin!r}"
-            )
+        _check_gains_and_tolerances(
+            gain, gain_force, (linear_tolerance, angular_tolerance, force_tolerance), force_margin
+        )
         return cls(
             linkage=constraint.linkage,
             spec=spec,
@@ -247,4 +238,21 @@ class ChainTask:
             weights=weights * self.importance,
             satisfied=satisfied | self._unimportant,
             offset=offset,
+        )
+
+
+def _check_gains_and_tolerances(
+    gain: np.ndarray, gain_force: np.ndarray, tolerances: tuple[float, ...], force_margin: float
+) -> None:
+    """Refuse a negative or non-finite gain K_p [1/s] or K_F, a negative completion tolerance
+    or a force margin [N] / [N m] that is negative or not finite."""
+    if (gain < 0).any() or not np.isfinite(gain).all():
+        raise ControllerInputError(f"gain must be finite and >= 0 [1/s], got {gain.tolist()}")
+    if (gain_force < 0).any() or not np.isfinite(gain_force).all():
+        raise ControllerInputError(f"gain_force must be finite and >= 0, got {gain_force.tolist()}")
+    if min(tolerances) < 0:
+        raise ControllerInputError("tolerances must be >= 0")
+    if not (force_margin >= 0 and np.isfinite(force_margin)):
+        raise ControllerInputError(
+            f"force_margin must be finite and >= 0 [N] / [N m], got {force_margin!r}"
         )

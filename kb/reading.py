@@ -15,9 +15,7 @@ from dataclasses import dataclass
 from symbolink.core import UnknownNameError
 from symbolink.core.designator import (
     Binding,
-    DataList,
     Designator,
-    Form,
     Instruction,
     Node,
     Perform,
@@ -29,6 +27,7 @@ from symbolink.core.designator import (
 )
 from symbolink.grammar import bare_name, describe
 
+from .bindings import variable_bindings
 from .names import normalize_name, normalize_phrase
 from .snapshot import KnowledgeBase, ObjectInfo
 
@@ -94,7 +93,7 @@ def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> Re
         )
     type_words = _type_words(designator)
     _check_verb(kb, type_words, designator.kind)
-    bindings = _bindings(designator)
+    bindings = variable_bindings(designator)
     tool_property = _get(designator, "tool")
     object_property = _get(designator, "object")
     acted_on = None
@@ -278,26 +277,3 @@ def _resolve(node: Node, bindings: dict[str, Node]) -> Node:
             node = bindings[node.name]
         else:
             return node
-
-
-def _bindings(node: Node) -> dict[str, Node]:
-    """Every ``?name = value`` inside ``node``, in text order (a later one of a name wins);
-    walked with a stack of the nodes still to visit (no generator per node)."""
-    found: dict[str, Node] = {}
-    pending = [node]
-    while pending:
-        node = pending.pop()
-        if isinstance(node, Binding):
-            found[node.variable.name] = node.value
-            pending.append(node.value)
-        elif isinstance(node, Designator):
-            pending.extend(reversed(node.properties))
-        elif isinstance(node, Property):
-            pending.extend(reversed(node.values))
-        elif isinstance(node, Form):
-            pending.extend(reversed(node.args))
-        elif isinstance(node, DataList):
-            pending.extend(reversed(node.items))
-        elif isinstance(node, Perform):
-            pending.append(node.action)
-    return found

@@ -148,55 +148,21 @@ class BodyGuard:
             return
         path = scope.get("path", "")
         headers = Headers(scope=scope)
-        length = headers.get("content-length")
-        if length is not None:
-            if not length.strip().isdigit():
-                await self._refuse(
-                    scope, receive, send, "malformed-body", f"bad Content-Length {length!r}"
-                )
-                return
-            if int(length) > self.max_bytes:
-                await self._too_large(scope, receive, send, int(length))
-                return
-        chunks: list[bytes] = []
-        total = 0
-        while True:
-            message = await receive()
-            if message["type"] == "http.disconnect":
-                return
-            chunk = message.get("body", b"")
-            total += len(chunk)
-            if total > self.max_bytes:
-                await self._too_large(scope, receive, send, None)
-                return
-            chunks.append(chunk)
-            if not message.get("more_body", False):
-                break
-        body = b"".join(chunks)
+        refusal = self._length_refusal(path, headers.get("content-length"))
+        if refusal is not None:
+            await _answer(scope, send, refusal)
+            return
+        body = await self._read_body(receive)
+        if body is _CLIENT_LEFT:
+            return
+        if body is _TOO_LARGE:
+            await _answer(scope, send, self._too_large(path, None))
+            return
         if body:
-            content_type = headers.get("content-type", "")
-            ok, charset = _is_json(content_type)
-            if not ok or charset not in (None, "utf-8", "utf8"):
-                shown = content_type or "none"
-                await self._send(
-                    scope,
-                    send,
-                    problem_response(
-                        path,
-                        "unsupported-media-type",
-                        f"content type {shown!r} is not accepted; send application/json (UTF-8)",
-                        extensions={"accepted": ["application/json"]},
-                    ),
-                )
+            refusal = _content_refusal(path, headers.get("content-type", ""), body, scope)
+            if refusal is not None:
+                await _answer(scope, send, refusal)
                 return
-            failure, value = check_json_body(body)
-            if failure is not None:
-                slug, detail, extensions = failure
-                await self._send(
-                    scope, send, problem_response(path, slug, detail, extensions=extensions)
-                )
-                return
-            scope[BODY_KEY] = (body, value)  # for a lean route: no second decoding
 
         replayed = False
 
@@ -209,30 +175,72 @@ class BodyGuard:
 
         await self.app(scope, replay, send)
 
-    async def _too_large(
-        self, scope: Scope, receive: Receive, send: Send, length: int | None
-    ) -> None:
+    def _length_refusal(self, path: str, length: str | None) -> Any:
+        """The problem answer to a malformed or too large ``Content-Length``; None if fine."""
+        if length is None:
+            return None
+        if not length.strip().isdigit():
+            return problem_response(path, "malformed-body", f"bad Content-Length {length!r}")
+        if int(length) > self.max_bytes:
+            return self._too_large(path, int(length))
+        return None
+
+    async def _read_body(self, receive: Receive) -> bytes | object:
+        """The whole body, counted while it streams in: ``_TOO_LARGE`` once it passes the
+        limit, ``_CLIENT_LEFT`` when the client disconnects first."""
+        chunks: list[bytes] = []
+        total = 0
+        while True:
+            message = await receive()
+            if message["type"] == "http.disconnect":
+                return _CLIENT_LEFT
+            chunk = message.get("body", b"")
+            total += len(chunk)
+            if total > self.max_bytes:
+                return _TOO_LARGE
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                return b"".join(chunks)
+
+    def _too_large(self, path: str, length: int | None) -> Any:
         said = f" ({length} bytes)" if length is not None else ""
-        await self._send(
-            scope,
-            send,
-            problem_response(
-                scope.get("path", ""),
-                "body-too-large",
-                f"the request body{said} exceeds the limit of {self.max_bytes} bytes",
-                extensions={"limit": self.max_bytes},
-                headers={"Connection": "close"},
-            ),
+        return problem_response(
+            path,
+            "body-too-large",
+            f"the request body{said} exceeds the limit of {self.max_bytes} bytes",
+            extensions={"limit": self.max_bytes},
+            headers={"Connection": "close"},
         )
 
-    async def _refuse(
-        self, scope: Scope, receive: Receive, send: Send, slug: str, detail: str
-    ) -> None:
-        await self._send(scope, send, problem_response(scope.get("path", ""), slug, detail))
 
-    @staticmethod
-    async def _send(scope: Scope, send: Send, response: Any) -> None:
-        async def no_body() -> Message:
-            return {"type": "http.disconnect"}
+#: What :meth:`BodyGuard._read_body` returns instead of a body.
+_TOO_LARGE, _CLIENT_LEFT = object(), object()
 
-        await response(scope, no_body, send)
+
+def _content_refusal(path: str, content_type: str, body: bytes, scope: Scope) -> Any:
+    """The problem answer to a body that is not UTF-8 JSON (415 or 400); None when it is, and
+    then the body and its JSON value are left in the scope for a lean route."""
+    ok, charset = _is_json(content_type)
+    if not ok or charset not in (None, "utf-8", "utf8"):
+        shown = content_type or "none"
+        return problem_response(
+            path,
+            "unsupported-media-type",
+            f"content type {shown!r} is not accepted; send application/json (UTF-8)",
+            extensions={"accepted": ["application/json"]},
+        )
+    failure, value = check_json_body(body)
+    if failure is not None:
+        slug, detail, extensions = failure
+        return problem_response(path, slug, detail, extensions=extensions)
+    scope[BODY_KEY] = (body, value)  # for a lean route: no second decoding
+    return None
+
+
+async def _answer(scope: Scope, send: Send, response: Any) -> None:
+    """Send ``response`` without reading what is left of the request."""
+
+    async def no_body() -> Message:
+        return {"type": "http.disconnect"}
+
+    await response(scope, no_body, send)

@@ -31,7 +31,12 @@ class Metrics:
     """The counters, histograms and gauges of one app, in ``registry``."""
 
     def __init__(self, registry: CollectorRegistry | None = None) -> None:
-        r = self.registry = registry if registry is not None else CollectorRegistry()
+        self.registry = registry if registry is not None else CollectorRegistry()
+        self._add_http_metrics(self.registry)
+        self._add_kb_metrics(self.registry)
+        self._add_work_metrics(self.registry)
+
+    def _add_http_metrics(self, r: CollectorRegistry) -> None:
         self.requests = Counter(
             "symbolink_http_requests",
             "HTTP requests answered.",
@@ -45,6 +50,8 @@ class Metrics:
             buckets=LATENCY_BUCKETS,
             registry=r,
         )
+
+    def _add_kb_metrics(self, r: CollectorRegistry) -> None:
         self.reloads = Counter(
             "symbolink_kb_reloads",
             "Knowledge-base loads, by trigger (startup, api, watch) and result (ok, failed).",
@@ -70,6 +77,8 @@ class Metrics:
             ("digest",),
             registry=r,
         )
+
+    def _add_work_metrics(self, r: CollectorRegistry) -> None:
         self.translation_errors = Counter(
             "symbolink_translation_errors",
             "Translations refused, by error title (syntax error, unknown name, ...).",
