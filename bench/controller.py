@@ -35,6 +35,10 @@ p99.9 <= 100 µs; ``ratio_qp_pink`` <= 1.0. The machine may be shared while it r
 in docs/ say so where it was). The targets are judged on the wall times above; ``cpu_us`` adds,
 per series, the calling thread's CPU time of each call (``time.thread_time_ns``), which leaves
 out the time the thread was preempted, to tell a loaded machine's tail from our own.
+``ours_in_a_row_us`` (information, not a target's figure): ours again, a fresh controller
+warmed the same way, timed on all configurations in a row with no other series between its
+cycles (the harness before the series were interleaved): what the interleaved figures add to
+it is the cold caches of each block's first cycles after the other series' calls.
 ``bench/_controller_ab.py --baseline DIR`` times this cycle against another checkout's.
 Last line: JSON.
 """
@@ -219,6 +223,10 @@ def measure(robot, scene, step, timed, warm):
     counts["pink_failures"], counts["mink_failures"] = pink_failures[0], mink_failures[0]
     configuration.update(final)
     series["pink_solve_only"] = time_calls(pink_solve_only, timed)
+    in_a_row = StepController(step, robot, scene, ExecutionOptions())
+    for q in warm:
+        in_a_row.command(q)
+    series["dls_in_a_row"] = time_calls(in_a_row.command, timed)
     return series, counts
 
 
