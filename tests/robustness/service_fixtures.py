@@ -8,6 +8,7 @@ wait is bounded.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import shutil
 import signal
@@ -22,6 +23,7 @@ from typing import Any
 
 import httpx
 import rdflib
+from symbolink.controller.scene_file import bundled_scene_path
 from symbolink.kb import KnowledgeBase, bundled_ontology_path, load_knowledge
 from symbolink.service.app import create_app
 from symbolink.service.local_server import free_port, stop_server
@@ -75,6 +77,23 @@ def client_for(
     app = create_app(settings, knowledge=knowledge)
     with TestClient(app, raise_server_exceptions=raise_server_exceptions) as client:
         yield client
+
+
+def bundled_scene_document() -> dict[str, Any]:
+    """The bundled scene file as a JSON document (an inline scene of a request)."""
+    return json.loads(bundled_scene_path().read_text())
+
+
+def chain_body(tool: str = "spatula", obj: str = "pancake", **extra: Any) -> dict[str, Any]:
+    """A cylindrical chain of a ``/v1/check`` body: only the distance constrained."""
+    return {
+        "linkage": "cylindrical",
+        "tool": tool,
+        "object": obj,
+        "positions": [[None, None]] * 6,
+        "weights": [0, 0, 1, 0, 0, 0],
+        **extra,
+    }
 
 
 def assert_problem(response: Any, status: int, slug: str | None = None) -> dict[str, Any]:

@@ -3,13 +3,12 @@ would be valid — or, for instructions that cannot be completed, a 200 with the
 
 Malformed bodies (empty, wrong content type, invalid UTF-8, NaN/Infinity, huge numbers, 10 MB,
 10,000-deep JSON and designators), unknown actions and objects, missing objects, conflicting
-constraints, non-normalised quaternions in inline scenes, robot paths outside the robots folder,
-and a wrong JSON type in every field of every request.
+constraints, non-normalised quaternions in inline scenes and robot paths outside the robots
+folder (a wrong JSON type in every field of every request: ``test_service_wrong_types.py``).
 """
 
 from __future__ import annotations
 
-import copy
 import json
 import shutil
 from collections.abc import Iterator
@@ -17,32 +16,22 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from service_fixtures import assert_problem, client_for, small_settings
+from service_fixtures import (
+    assert_problem,
+    bundled_scene_document,
+    chain_body,
+    client_for,
+    small_settings,
+)
 from symbolink.controller.robot_model import bundled_urdf_path
-from symbolink.controller.scene_file import bundled_scene_path
 
 JSON = {"content-type": "application/json"}
-
-
-def _bundled_scene() -> dict[str, Any]:
-    return json.loads(bundled_scene_path().read_text())
 
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
     with client_for(small_settings()) as test_client:
         yield test_client
-
-
-def _chain(tool: str = "spatula", obj: str = "pancake", **extra: Any) -> dict[str, Any]:
-    return {
-        "linkage": "cylindrical",
-        "tool": tool,
-        "object": obj,
-        "positions": [[None, None]] * 6,
-        "weights": [0, 0, 1, 0, 0, 0],
-        **extra,
-    }
 
 
 # -- malformed bodies ----------------------------------------------------------------------------
@@ -100,7 +89,7 @@ def test_invalid_utf8_is_400_with_the_byte_offset(client, body):
 @pytest.mark.parametrize("path", ["/v1/check", "/v1/execute"])
 def test_nan_and_infinity_are_400_with_line_and_column(client, constant, path):
     if path == "/v1/check":
-        text = json.dumps({"steps": [{"name": "s", "chains": [_chain()]}]})
+        text = json.dumps({"steps": [{"name": "s", "chains": [chain_body()]}]})
         text = text.replace("[null, null]", f"[null, {constant}]", 1)
     else:
         text = json.dumps({"triples": [["lift", "spatula"]], "options": {"dt": 0.01}})
@@ -115,7 +104,7 @@ def test_nan_and_infinity_are_400_with_line_and_column(client, constant, path):
 
 @pytest.mark.parametrize("number", ["1e400", "-1e400", "1" + "0" * 1000])
 def test_a_number_beyond_a_float_is_422_at_its_field(client, number):
-    body = json.dumps({"steps": [{"name": "s", "chains": [_chain()]}]})
+    body = json.dumps({"steps": [{"name": "s", "chains": [chain_body()]}]})
     body = body.replace("[null, null]", f"[null, {number}]", 1)
     problem = assert_problem(
         client.post("/v1/check", content=body.encode(), headers=JSON), 422, "invalid-request"
@@ -132,7 +121,7 @@ def test_a_10_to_the_1000_integer_option_is_refused_at_its_field(client):
 
 
 def test_a_10_to_the_1000_sample_count_exceeds_the_limit(client):
-    body = '{"steps": [{"name": "s", "chains": [' + json.dumps(_chain()) + "]}], "
+    body = '{"steps": [{"name": "s", "chains": [' + json.dumps(chain_body()) + "]}], "
     body += '"rank_test": true, "samples": 1' + "0" * 1000 + "}"
     problem = assert_problem(
         client.post("/v1/check", content=body.encode(), headers=JSON), 422, "limit-exceeded"
@@ -289,7 +278,7 @@ def test_conflicting_constraints_are_incompatible_naming_the_axis(client):
 def test_a_plain_check_is_not_refused_for_its_default_sample_count(client):
     """Without a rank test no configuration is sampled: the `samples` default (32) is not
     work asked for, so a server with SYMBOLINK_MAX_RANK_SAMPLES below it must still check."""
-    response = client.post("/v1/check", json={"steps": [{"name": "s", "chains": [_chain()]}]})
+    response = client.post("/v1/check", json={"steps": [{"name": "s", "chains": [chain_body()]}]})
     assert response.status_code == 200, response.text
 
 
@@ -319,12 +308,12 @@ def test_a_plain_check_is_not_refused_for_its_default_sample_count(client):
 def test_a_non_normalised_quaternion_is_422_naming_the_object_and_the_norm(
     client, where, edit, what, norm, path
 ):
-    scene = _bundled_scene()
+    scene = bundled_scene_document()
     edit(scene)
     if path == "/v1/execute":
         body: dict[str, Any] = {"triples": [["lift", "spatula"]], "scene": scene}
     else:
-        body = {"steps": [{"name": "s", "chains": [_chain()]}], "scene": scene, "samples": 2}
+        body = {"steps": [{"name": "s", "chains": [chain_body()]}], "scene": scene, "samples": 2}
     problem = assert_problem(client.post(path, json=body), 422, "invalid-scene")
     assert what in problem["detail"]
     assert problem["norm"] == pytest.approx(norm, abs=1e-5)
@@ -362,7 +351,7 @@ ESCAPES = [
 def _robot_body(path: str, robot: str) -> dict[str, Any]:
     if path == "/v1/execute":
         return {"triples": [["lift", "spatula"]], "robot": robot}
-    return {"steps": [{"name": "s", "chains": [_chain()]}], "robot": robot, "samples": 2}
+    return {"steps": [{"name": "s", "chains": [chain_body()]}], "robot": robot, "samples": 2}
 
 
 @pytest.fixture(scope="module")
@@ -402,176 +391,3 @@ def test_the_known_robots_are_only_the_ones_that_would_be_accepted(robots_client
     ]
     assert refused == [], f"listed as known but refused: {refused}"
     assert problem["known"] == ["arm.urdf"]
-
-
-# -- a wrong JSON type in every field --------------------------------------------------------
-WRONG: dict[str, list[Any]] = {
-    "str": [5, 1.5, True, [], {}],
-    "float": ["1", True, [], {}],
-    "int": ["1", True, 1.5, [], {}],
-    "bool": ["true", 1, 0, [], {}],
-    "list": ["x", 5, {}, True],
-    "object": ["x", 5, [], True],
-}
-
-AXES = ["angle", "distance", "height", "roll", "pitch", "yaw"]
-
-
-def _bases() -> dict[str, tuple[str, dict[str, Any]]]:
-    source = {
-        "action": "lift",
-        "tool": "spatula",
-        "object": "pancake",
-        "mode": "move",
-        "rules": [
-            {"axis": "height", "relation": ">", "offset": 0.2, "tolerance": 0.0, "kind": "position"}
-        ],
-        "name": "x",
-        "line": 1,
-    }
-    chain = _chain(axes=AXES, forces=[[None, None]] * 6, priority=0, sources=[source])
-    return {
-        "translate": (
-            "/v1/translate",
-            {
-                "triples": [["lift", "spatula"], ["keep horizontal", "spatula"]],
-                "steps": [{"name": "s", "constraints": [0, {"constraint": 1, "priority": 1}]}],
-                "context": {"tool_in_hand": "spatula"},
-            },
-        ),
-        "text": ("/v1/translate", {"text": "(perform (an action (type lift) (object spatula)))"}),
-        "execute": (
-            "/v1/execute",
-            {
-                "triples": [["lift", "spatula"]],
-                "robot": "lwr4_spatula.urdf",
-                "scene": _bundled_scene(),
-                "options": {
-                    "dt": 0.01,
-                    "step_timeout": 0.1,
-                    "record_every": 0.05,
-                    "rank_samples": 2,
-                    "seed": 1,
-                },
-            },
-        ),
-        "check": (
-            "/v1/check",
-            {
-                "steps": [{"name": "s", "chains": [chain], "compatible": True, "conflicts": []}],
-                "ignored": [],
-                "rank_test": False,
-                "samples": 4,
-                "seed": 0,
-            },
-        ),
-    }
-
-
-C = ("steps", 0, "chains", 0)
-FIELDS: list[tuple[str, tuple[Any, ...], str]] = [
-    ("translate", ("triples",), "list"),
-    ("translate", ("triples", 0), "list"),
-    ("translate", ("triples", 0, 0), "str"),
-    ("translate", ("triples", 0, 1), "str"),
-    ("translate", ("steps",), "list"),
-    ("translate", ("steps", 0), "object"),
-    ("translate", ("steps", 0, "name"), "str"),
-    ("translate", ("steps", 0, "constraints"), "list"),
-    ("translate", ("steps", 0, "constraints", 0), "int"),
-    ("translate", ("steps", 0, "constraints", 1, "constraint"), "int"),
-    ("translate", ("steps", 0, "constraints", 1, "priority"), "int"),
-    ("translate", ("context",), "object"),
-    ("translate", ("context", "tool_in_hand"), "str"),
-    ("text", ("text",), "str"),
-    ("execute", ("robot",), "str"),
-    ("execute", ("scene",), "object"),
-    ("execute", ("options",), "object"),
-    ("execute", ("options", "dt"), "float"),
-    ("execute", ("options", "step_timeout"), "float"),
-    ("execute", ("options", "record_every"), "float"),
-    ("execute", ("options", "rank_samples"), "int"),
-    ("execute", ("options", "seed"), "int"),
-    ("execute", ("scene", "objects", "pancake", "position"), "list"),
-    ("execute", ("scene", "objects", "pancake", "position", 0), "float"),
-    ("execute", ("scene", "robot", "q_start", 0), "float"),
-    ("execute", ("scene", "objects", "world", "gravity_aligned"), "bool"),
-    ("check", ("steps",), "list"),
-    ("check", ("steps", 0, "name"), "str"),
-    ("check", ("steps", 0, "chains"), "list"),
-    ("check", (*C,), "object"),
-    ("check", ("steps", 0, "compatible"), "bool"),
-    ("check", ("steps", 0, "conflicts"), "list"),
-    ("check", (*C, "linkage"), "str"),
-    ("check", (*C, "tool"), "str"),
-    ("check", (*C, "object"), "str"),
-    ("check", (*C, "axes"), "list"),
-    ("check", (*C, "axes", 0), "str"),
-    ("check", (*C, "positions"), "list"),
-    ("check", (*C, "positions", 0), "list"),
-    ("check", (*C, "positions", 0, 0), "float"),
-    ("check", (*C, "forces", 2, 1), "float"),
-    ("check", (*C, "weights"), "list"),
-    ("check", (*C, "weights", 0), "int"),
-    ("check", (*C, "priority"), "int"),
-    ("check", (*C, "sources"), "list"),
-    ("check", (*C, "sources", 0, "mode"), "str"),
-    ("check", (*C, "sources", 0, "line"), "int"),
-    ("check", (*C, "sources", 0, "rules", 0, "offset"), "float"),
-    ("check", (*C, "sources", 0, "rules", 0, "tolerance"), "float"),
-    ("check", ("rank_test",), "bool"),
-    ("check", ("samples",), "int"),
-    ("check", ("seed",), "int"),
-    ("check", ("ignored",), "list"),
-]
-
-
-def _location(path: tuple[Any, ...]) -> str:
-    text = "body"
-    for part in path:
-        text += f"[{part}]" if isinstance(part, int) else f".{part}"
-    return text
-
-
-def _with(body: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, Any]:
-    body = copy.deepcopy(body)
-    target: Any = body
-    for part in path[:-1]:
-        target = target[part]
-    target[path[-1]] = value
-    return body
-
-
-CASES = [
-    pytest.param(request, path, value, id=f"{request}:{_location(path)}={json.dumps(value)}")
-    for request, path, kind in FIELDS
-    for value in WRONG[kind]
-]
-
-
-def test_the_unchanged_bodies_are_accepted(client):
-    for name, (path, body) in _bases().items():
-        response = client.post(path, json=body)
-        assert response.status_code == 200, (name, response.text)
-
-
-@pytest.mark.parametrize(("request_name", "path", "value"), CASES)
-def test_a_wrong_type_in_any_field_is_422_naming_the_field(client, request_name, path, value):
-    """JSON types are not coerced: `"1"` is not a number, `true` is not 1, `1` is not `true`
-    (the OpenAPI document says integer, number, boolean, string)."""
-    endpoint, base = _bases()[request_name]
-    response = client.post(endpoint, json=_with(base, path, value))
-    if path[0] == "scene" and len(path) > 1:  # the inline scene is validated as a scene file
-        problem = assert_problem(response, 422, "invalid-scene")
-        dotted = ".".join(str(part) for part in path[1:])
-        assert dotted in problem["detail"], problem
-        return
-    problem = assert_problem(response, 422, "invalid-request")
-    # pydantic puts the union member between the parts (`constraints[1].StepMember.constraint`)
-    assert any(_names(e["loc"], ("body", *path)) for e in problem["errors"]), problem["errors"]
-
-
-def _names(loc: list[Any], path: tuple[Any, ...]) -> bool:
-    """``path`` is a subsequence of the error's ``loc`` that starts it."""
-    rest = iter(loc)
-    return loc[:1] == ["body"] and all(any(part == got for got in rest) for part in path)
