@@ -14,8 +14,9 @@ Starts ``symbolink serve`` on a free loopback port (1 worker, then 2), loads it 
 * for 1-worker servers the server process' CPU time per answered request [µs] (from
   ``/proc``): on a machine shared with other work, requests/s move with the neighbours' load,
   CPU per request much less;
-* in this process, one uncached request's parts (median µs of ``BREAKDOWN_N`` calls): body
-  validation, parsing (one lexing pass), translation, the answer model, JSON writing;
+* in this process, one uncached request's parts (median µs of ``BREAKDOWN_N`` calls,
+  ``bench/_http_breakdown.py``): body validation, parsing (one lexing pass), translation, the
+  answer model, JSON writing;
 * added figures, not the issue's protocol: uncached translate and the trivial endpoint on a
   2-worker server (the service as deployed with ``--workers 2``), and uncached translate on a
   1-worker server at ``LIGHT_CONNECTIONS`` connections (latency without a 32-deep queue: by
@@ -115,39 +116,6 @@ def bench_against(baseline: str, cache_dir: str, rounds: int) -> dict[str, list[
             results["baseline"].append(measure_round(*theirs))
             results["this"].append(measure_round(*ours))
     return results
-
-
-def breakdown(cache_dir: str) -> dict[str, float]:
-    """Median µs of each part of one uncached translate request, in this process."""
-    import numpy as np
-    from _timing import sample_us
-    from symbolink.grammar import parse_text
-    from symbolink.kb import load_knowledge, translate_plan
-    from symbolink.service.answers import TranslationOut, write_json
-    from symbolink.service.models import TranslateRequest
-    from symbolink.service.pipeline import sized_answer, translate
-    from symbolink.service.settings import Settings
-
-    kb, settings = load_knowledge(cache_dir=cache_dir), Settings()
-    raw = TRANSLATE_BODY.encode()
-    request = TranslateRequest.model_validate_json(raw)
-    plan = parse_text(DESIGNATOR)
-    translation = translate_plan(plan, kb)
-    model = TranslationOut.model_validate(translation)
-    parts = {
-        "validate": lambda: TranslateRequest.model_validate_json(raw),
-        "parse": lambda: parse_text(DESIGNATOR),
-        "translate": lambda: translate_plan(plan, kb),
-        "answer_model": lambda: TranslationOut.model_validate(translation),
-        "encode": lambda: write_json(model),
-        "whole": lambda: sized_answer(
-            TranslationOut.wire_bytes(translate(request, kb, settings)), settings
-        ),
-    }
-    return {
-        name: round(float(np.median(sample_us(part, BREAKDOWN_N))), 1)
-        for name, part in parts.items()
-    }
 
 
 def summary(results: dict[str, dict]) -> dict[str, float]:
@@ -273,6 +241,8 @@ def main(argv: list[str]) -> int:
         (two_uncached,) = bench_server(2, cache_dir, cache=False)
         light = bench_light(cache_dir)
         ab = bench_against(against, cache_dir, ROUNDS) if against else None
+        from _http_breakdown import breakdown
+
         parts = breakdown(cache_dir)
     s1, s2 = summary(one), summary(two)
 
