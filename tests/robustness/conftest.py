@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib.util
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from types import ModuleType
 
@@ -67,3 +68,26 @@ def run_symbolink():
         )
 
     return run
+
+
+# -- real servers (test_service_faults.py, test_service_restarts.py) ---------------------------
+@pytest.fixture(scope="module")
+def warm() -> str:
+    """Fill the suite's snapshot cache with the bundled ontology, so servers start warm."""
+    from service_fixtures import shared_kb
+
+    return shared_kb().digest
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("server-logs")
+
+
+@pytest.fixture
+def running(logs) -> Iterator[list]:
+    """Servers a test starts are stopped (or killed) at its end, whatever happens."""
+    servers: list = []
+    yield servers
+    for server in servers:
+        server.stop()
