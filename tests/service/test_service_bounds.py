@@ -1,28 +1,20 @@
-"""Cost bounded by size: caps in every form, work in bounded pools, executions bounded and
-stoppable. Nothing here measures time: the tests count work and output, and check order."""
+"""Cost bounded by size: caps in every form, executions bounded and stoppable (the worker pool:
+test_service_work_pool.py). Nothing here measures time: the tests count work and output, and
+check order."""
 
 from __future__ import annotations
 
 import asyncio
-import threading
-from collections.abc import Callable
-from typing import Any
 
-import httpx
 import pytest
-from service_helpers import assert_problem
+from service_helpers import assert_problem, lines, scenario, until
 from symbolink.core import conflict_sweep
 from symbolink.service.app import create_app
-from symbolink.service.routers import translate as translate_route
 from symbolink.service.settings import Settings
 
 LONG = {"dt": 0.001, "step_timeout": 60.0, "rank_samples": 0}  # 60,000 control cycles
 #: Next to the oven and under the pancake at once: never reached, so it runs all its cycles.
 UNREACHABLE = "('move next to', 'spatula', 'oven')\n('move under', 'spatula', 'pancake')"
-
-
-def lines(n: int, line: str = "('lift', 'spatula')") -> str:
-    return "\n".join([line] * n)
 
 
 @pytest.mark.parametrize(
@@ -121,195 +113,7 @@ def test_check_caps_its_chains_and_rank_work(make_client, client):
     assert (problem["requested"], problem["setting"]) == (100, "SYMBOLINK_MAX_RANK_WORK")
 
 
-# -- the event loop only does I/O ---------------------------------------------------------------
-def blocked_translate(monkeypatch) -> tuple[threading.Event, threading.Event]:
-    """Make translations wait in their worker thread until ``release`` is set."""
-    entered, release = threading.Event(), threading.Event()
-    real = translate_route.translate
-
-    def slow(*args: Any) -> Any:
-        entered.set()
-        release.wait(timeout=30)
-        return real(*args)
-
-    monkeypatch.setattr(translate_route, "translate", slow)
-    return entered, release
-
-
-def scenario(app, steps: Callable[[httpx.AsyncClient, Any], Any]) -> Any:
-    async def run() -> Any:
-        transport = httpx.ASGITransport(app=app)
-        async with (
-            app.router.lifespan_context(app),
-            httpx.AsyncClient(transport=transport, base_url="http://test") as http,
-        ):
-            return await steps(http, app.state.services)
-
-    return asyncio.run(run())
-
-
-async def until(condition: Callable[[], bool]) -> None:
-    for _ in range(3000):  # a bound on the loop, not a clock: each turn yields to the server
-        if condition():
-            return
-        await asyncio.sleep(0.01)
-    raise AssertionError("the condition never held")
-
-
-def test_probes_answer_while_every_worker_is_busy(kb, cache_dir, monkeypatch):
-    entered, release = blocked_translate(monkeypatch)
-    app = create_app(Settings(cache_dir=cache_dir, worker_threads=1), knowledge=kb)
-
-    async def steps(http, services):
-        work = asyncio.create_task(http.post("/v1/translate", json={"text": lines(3)}))
-        await until(entered.is_set)
-        for probe in ("/healthz", "/readyz", "/metrics"):
-            assert (await http.get(probe)).status_code == 200
-        assert not work.done()  # the probes were answered while the translation was held
-        release.set()
-        assert (await work).status_code == 200
-        return services.work.completed
-
-    assert scenario(app, steps) == 1
-
-
-def test_a_full_work_queue_answers_429_with_retry_after(kb, cache_dir, monkeypatch):
-    entered, release = blocked_translate(monkeypatch)
-    app = create_app(Settings(cache_dir=cache_dir, worker_threads=1, max_queued=0), knowledge=kb)
-
-    async def steps(http, services):
-        held = asyncio.create_task(http.post("/v1/translate", json={"text": lines(1)}))
-        await until(entered.is_set)
-        refused = await http.post("/v1/translate", json={"text": lines(2)})
-        release.set()
-        assert (await held).status_code == 200
-        return refused
-
-    refused = scenario(app, steps)
-    assert_problem(refused, 429, "service-busy")
-    assert refused.headers["retry-after"] == "1"
-
-
-def test_work_waits_on_the_loop_and_reaches_a_thread_only_when_one_is_free():
-    from symbolink.service.work_pool import WorkPool
-
-    pool = WorkPool(threads=2, max_queued=8)
-    release = threading.Event()
-
-    def held() -> int:
-        release.wait(timeout=30)
-        return 1
-
-    async def run() -> tuple[tuple[int, int], list[int]]:
-        tasks = [asyncio.create_task(pool.run(held)) for _ in range(5)]
-        await until(lambda: pool.running == 2)
-        for _ in range(20):  # the other three stay on the loop, not in the executor's queue
-            await asyncio.sleep(0)
-        seen = (pool.running, pool.in_flight)
-        release.set()
-        return seen, await asyncio.gather(*tasks)
-
-    try:
-        assert asyncio.run(run()) == ((2, 5), [1] * 5)
-        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 5)
-    finally:
-        pool.close()
-
-
-def test_work_whose_request_was_cancelled_keeps_its_place_in_the_bound_until_done():
-    from symbolink.service.errors import ServiceBusy
-    from symbolink.service.work_pool import WorkPool
-
-    pool = WorkPool(threads=1, max_queued=0)
-    entered, release = threading.Event(), threading.Event()
-
-    def held() -> str:
-        entered.set()
-        release.wait(timeout=30)
-        return "done"
-
-    async def run() -> tuple[int, bool, int, int]:
-        waiting = asyncio.create_task(pool.run(held))
-        await until(entered.is_set)
-        waiting.cancel()  # the client hung up: the request stops waiting ...
-        with pytest.raises(asyncio.CancelledError):
-            await waiting
-        in_flight = pool.in_flight
-        try:
-            pool.admit()  # ... but its work still holds the only worker
-            refused = False
-        except ServiceBusy:
-            refused = True
-        release.set()
-        await until(lambda: pool.in_flight == 0)
-        return in_flight, refused, pool.completed, len(await asyncio.gather(pool.run(str)))
-
-    try:
-        assert asyncio.run(run()) == (1, True, 1, 1)
-    finally:
-        pool.close()
-
-
-def test_jobs_that_finish_before_the_loop_runs_are_handed_back_by_one_wake_up():
-    """The hand-back is coalesced: four jobs done while the loop is busy cost the loop one
-    ``call_soon_threadsafe`` (one self-pipe write, one callback), not four."""
-    import time
-
-    from symbolink.service.work_pool import WorkPool
-
-    pool = WorkPool(threads=4, max_queued=0)
-    release = threading.Event()
-
-    def held(i: int) -> int:
-        release.wait(timeout=30)
-        return i
-
-    async def run() -> tuple[int, list[int]]:
-        tasks = [asyncio.create_task(pool.run(lambda i=i: held(i))) for i in range(4)]
-        await until(lambda: pool.running == 4)
-        loop = asyncio.get_running_loop()
-        wake_ups: list[Any] = []
-        real = loop.call_soon_threadsafe
-
-        def counted(*args: Any) -> Any:
-            wake_ups.append(args)
-            return real(*args)
-
-        loop.call_soon_threadsafe = counted  # type: ignore[method-assign]
-        release.set()
-        for _ in range(3000):  # the loop stays busy here (no await) until all four are done
-            if pool.completed == 0 and len(pool._hand_back._outcomes) == 4:  # type: ignore
-                break
-            time.sleep(0.01)
-        results = await asyncio.gather(*tasks)
-        return len(wake_ups), results
-
-    try:
-        assert asyncio.run(run()) == (1, [0, 1, 2, 3])
-        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 4)
-    finally:
-        pool.close()
-
-
 # -- executions: wall time, queue, cancellation --------------------------------------------------
-def test_work_hands_back_its_result_or_its_error_to_the_request():
-    from symbolink.service.work_pool import WorkPool
-
-    pool = WorkPool(threads=2, max_queued=4)
-
-    def failing() -> None:
-        raise ValueError("bad plan")
-
-    async def run() -> list[str]:
-        with pytest.raises(ValueError, match="bad plan"):
-            await pool.run(failing)
-        return await asyncio.gather(*(pool.run(lambda i=i: f"job {i}") for i in range(4)))
-
-    try:
-        assert asyncio.run(run()) == [f"job {i}" for i in range(4)]
-        assert (pool.running, pool.in_flight, pool.completed) == (0, 0, 5)
-    finally:
-        pool.close()
 
 
 def test_an_execution_over_its_wall_time_is_stopped_and_says_how_far_it_got(make_client):

@@ -12,12 +12,16 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from symbolink.kb import load_knowledge
+from symbolink.service.app import create_app
 from symbolink.service.local_server import free_port, start_server, stop_server, wait_ready
 from symbolink.service.routers.studio import static_dir
+from symbolink.service.settings import Settings
 
 CHROMIUM = Path("/usr/bin/chromium")
 #: Headless, no GPU (WebGL by SwiftShader, in software), nothing fetched from the network.
@@ -118,3 +122,20 @@ def screenshots(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = Path(folder) if folder else tmp_path_factory.mktemp("studio-screenshots")
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+# -- the app in process (test_studio_api.py, test_studio_assets.py) ------------------------------
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    from fastapi.testclient import TestClient
+
+
+@pytest.fixture(scope="module")
+def knowledge(tmp_path_factory: pytest.TempPathFactory):
+    return load_knowledge(cache_dir=tmp_path_factory.mktemp("studio-kb-cache"))
+
+
+@pytest.fixture(scope="module")
+def client(knowledge) -> Iterator[TestClient]:
+    with TestClient(create_app(Settings(), knowledge=knowledge)) as test_client:
+        yield test_client

@@ -1,24 +1,19 @@
-"""The read-only endpoints the studio page uses, in process: /studio and its assets,
-/v1/scene (link shapes and forward kinematics), /v1/instances, /v1/kb/axes."""
+"""The read-only endpoints the studio page uses, in process: /v1/scene (link shapes and forward
+kinematics), /v1/instances, /v1/kb/axes (the page and its assets: test_studio_assets.py)."""
 
 from __future__ import annotations
 
-import fnmatch
 import json
-import os
-import tomllib
 import warnings
-from collections.abc import Iterator
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from studio_helpers import problem_of
 from symbolink.controller import load_robot, load_scene
-from symbolink.kb import load_knowledge
 from symbolink.service.app import create_app
-from symbolink.service.routers.studio import POLICY, static_dir
 from symbolink.service.settings import Settings
 
 with warnings.catch_warnings():
@@ -29,82 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 PLAN = resources.files("symbolink.examples").joinpath("pancake.plan").read_text()
 
 
-@pytest.fixture(scope="module")
-def knowledge(tmp_path_factory: pytest.TempPathFactory):
-    return load_knowledge(cache_dir=tmp_path_factory.mktemp("studio-kb-cache"))
-
-
-@pytest.fixture(scope="module")
-def client(knowledge) -> Iterator[TestClient]:
-    with TestClient(create_app(Settings(), knowledge=knowledge)) as test_client:
-        yield test_client
-
-
-def _require_built() -> None:
-    """Skip when the page was never built (``make studio``); under ``CI=true`` fail instead."""
-    if (static_dir() / "index.html").is_file():
-        return
-    reason = f"the studio page is not built ({static_dir()}); run `make studio`"
-    if os.environ.get("CI", "").lower() == "true":
-        pytest.fail(reason)
-    pytest.skip(reason)
-
-
-def _problem(response, status: int) -> dict:
-    assert response.status_code == status, response.text
-    assert response.headers["content-type"].startswith("application/problem+json")
-    return response.json()
-
-
 # -- the page --------------------------------------------------------------------------------
-def test_the_page_and_its_assets_are_served_same_origin_only(client):
-    _require_built()
-    page = client.get("/studio")
-    assert page.status_code == 200
-    assert page.headers["content-type"].startswith("text/html")
-    assert page.headers["content-security-policy"] == POLICY
-    assert "default-src 'self'" in POLICY and "connect-src 'self'" in POLICY
-    html = page.text
-    for asset in ("/studio/assets/studio.js", "/studio/assets/studio.css"):
-        assert asset in html
-        answer = client.get(asset)
-        assert answer.status_code == 200 and answer.content
-    assert (
-        client.get("/studio/assets/studio.js").headers["content-type"].startswith("text/javascript")
-    )
-    # nothing in the page or its bundle loads from another origin
-    bundle = client.get("/studio/assets/studio.js").text
-    assert "//cdn." not in bundle and "fonts.googleapis" not in bundle and "unpkg.com" not in bundle
-
-
-@pytest.mark.parametrize("name", ["nothing.js", "..%2Fapp.py", "index.html", "studio.exe"])
-def test_unknown_assets_are_404_problems(client, name):
-    _require_built()
-    _problem(client.get(f"/studio/assets/{name}"), 404)
-
-
-def test_the_built_page_ships_in_the_wheel():
-    """Every file the build writes matches the package-data globs of symbolink.service."""
-    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    globs = config["package-data"]["symbolink.service"]
-    assert config["package-dir"]["symbolink.service"] == "service"
-    _require_built()
-    folder = static_dir().resolve()
-    assert folder.parent == (ROOT / "service").resolve()
-    built = [f"{folder.name}/{p.name}" for p in folder.iterdir()]
-    assert "studio_static/index.html" in built
-    for name in built:
-        assert any(fnmatch.fnmatch(name, g) for g in globs), name
-
-
-def test_the_studio_build_is_pinned_and_locked():
-    package = json.loads((ROOT / "studio" / "package.json").read_text())
-    lock = json.loads((ROOT / "studio" / "package-lock.json").read_text())
-    for group in ("dependencies", "devDependencies"):
-        for name, version in package[group].items():
-            assert version[0].isdigit(), f"{name} {version} is not an exact version"
-            assert lock["packages"][f"node_modules/{name}"]["version"] == version
-    assert "three" in package["dependencies"]
 
 
 # -- /v1/scene ---------------------------------------------------------------------------------
@@ -149,14 +69,14 @@ def test_link_poses_are_the_robots_forward_kinematics_in_the_scene(client):
     [([[0.0] * 7, [0.0] * 6], "q[1] must have 7 joint values"), ([[0.0] * 8], "q[0]")],
 )
 def test_bad_configurations_are_422_with_the_row(client, q, fragment):
-    body = _problem(client.post("/v1/scene/poses", json={"q": q}), 422)
+    body = problem_of(client.post("/v1/scene/poses", json={"q": q}), 422)
     assert fragment in body["detail"]
 
 
 def test_too_many_rows_are_refused(client):
     from symbolink.service.view_models import MAX_POSE_ROWS
 
-    body = _problem(
+    body = problem_of(
         client.post("/v1/scene/poses", json={"q": [[0.0] * 7] * (MAX_POSE_ROWS + 1)}), 422
     )
     assert "q" in body["detail"]
@@ -241,7 +161,7 @@ def test_instances_satisfy_every_chain_of_their_step(client):
     ],
 )
 def test_bad_instance_requests_are_clear_422s(client, body, status, fragment):
-    problem = _problem(client.post("/v1/instances", json=body), status)
+    problem = problem_of(client.post("/v1/instances", json=body), status)
     assert fragment in problem["detail"]
 
 
@@ -287,7 +207,7 @@ def test_a_robot_whose_visuals_cannot_be_read_is_a_422_without_server_paths(tmp_
     app = create_app(Settings(robots_dir=tmp_path), knowledge=knowledge)
     with TestClient(app, raise_server_exceptions=False) as client:
         answer = client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "robot": "meshy.urdf"})
-    body = _problem(answer, 422)
+    body = problem_of(answer, 422)
     assert "<visual> elements" in body["detail"]
     assert str(tmp_path) not in answer.text
 
@@ -321,7 +241,7 @@ def test_an_inline_scene_places_its_objects(client):
     scene["objects"]["pancake"]["on"] = "nothing"
     assert (
         "nothing"
-        in _problem(client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "scene": scene}), 422)[
+        in problem_of(client.post("/v1/scene/poses", json={"q": [[0.0] * 7], "scene": scene}), 422)[
             "detail"
         ]
     )
