@@ -13,6 +13,7 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import pytest
 
@@ -68,6 +69,16 @@ def run_symbolink():
         )
 
     return run
+
+
+# -- the app in process ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def client() -> Iterator[Any]:
+    """The service in process, with the small limits of ``service_fixtures.small_settings``."""
+    from service_fixtures import client_for, small_settings
+
+    with client_for(small_settings()) as test_client:
+        yield test_client
 
 
 # -- real servers (test_service_faults.py, test_service_restarts.py) ---------------------------

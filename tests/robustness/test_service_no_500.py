@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -15,12 +14,6 @@ from symbolink.controller.scene_file import bundled_scene_path
 
 JSON = {"content-type": "application/json"}
 FAST = {"dt": 0.05, "step_timeout": 0.5, "rank_samples": 0}
-
-
-@pytest.fixture(scope="module")
-def client() -> Iterator[Any]:
-    with client_for(small_settings()) as test_client:
-        yield test_client
 
 
 # Raw bodies: a JSON escape of a lone surrogate reads as a str no UTF-8 encoder accepts.

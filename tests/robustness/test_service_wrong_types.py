@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import copy
 import json
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
@@ -16,16 +15,7 @@ from service_fixtures import (
     assert_problem,
     bundled_scene_document,
     chain_body,
-    client_for,
-    small_settings,
 )
-
-
-@pytest.fixture(scope="module")
-def client() -> Iterator[Any]:
-    with client_for(small_settings()) as test_client:
-        yield test_client
-
 
 WRONG: dict[str, list[Any]] = {
     "str": [5, 1.5, True, [], {}],
