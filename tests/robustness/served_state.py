@@ -9,6 +9,10 @@ from pathlib import Path
 import httpx
 from service_fixtures import BROKEN, save_like_an_editor
 
+#: The smallest translate body; the watch interval [s] the fault tests' servers poll at.
+LIFT = {"triples": [["lift", "spatula"]]}
+WATCH_INTERVAL = "0.2"
+
 
 def sha256_hex(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()

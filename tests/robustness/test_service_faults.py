@@ -14,7 +14,15 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from served_state import break_file, failed_reloads, metric_value, serving_digest, sha256_hex
+from served_state import (
+    LIFT,
+    WATCH_INTERVAL,
+    break_file,
+    failed_reloads,
+    metric_value,
+    serving_digest,
+    sha256_hex,
+)
 from service_fixtures import (
     AUTH,
     BROKEN,
@@ -26,9 +34,6 @@ from service_fixtures import (
     wait_for,
     with_phrase,
 )
-
-LIFT = {"triples": [["lift", "spatula"]]}
-WATCH_INTERVAL = "0.2"
 
 
 # -- with --watch --------------------------------------------------------------------------------

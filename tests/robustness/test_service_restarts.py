@@ -23,7 +23,15 @@ from typing import Any
 import httpx
 import psutil
 import pytest
-from served_state import break_file, executions_run, metric_value, serving_digest, sha256_hex
+from served_state import (
+    LIFT,
+    WATCH_INTERVAL,
+    break_file,
+    executions_run,
+    metric_value,
+    serving_digest,
+    sha256_hex,
+)
 from service_fixtures import (
     AUTH,
     Server,
@@ -35,9 +43,6 @@ from service_fixtures import (
     with_phrase,
 )
 from symbolink.controller.scene_file import bundled_scene_path
-
-LIFT = {"triples": [["lift", "spatula"]]}
-WATCH_INTERVAL = "0.2"
 
 
 # -- SIGKILL mid-reload, restart -----------------------------------------------------------------
