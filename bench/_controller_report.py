@@ -10,9 +10,16 @@ from _timing import percentiles
 
 
 def _print_targets(
-    counts: dict, samples: int, ours_stats: dict, ratio: float, ratio_qp: float, pairs: int
+    counts: dict,
+    samples: int,
+    ours_stats: dict,
+    same: dict,
+    ratios: tuple[float, float],
+    pairs: int,
 ) -> dict:
-    """The baselines' failures, the four targets and the thread CPU times; those percentiles."""
+    """The baselines' failures, the four targets (``ratios``: ours / Pink, QP / Pink medians),
+    ``same`` (ours on one configuration) and the thread CPU times; those percentiles."""
+    ratio, ratio_qp = ratios
     print(
         f"pink / mink found no solution at {counts['pink_failures']} / "
         f"{counts['mink_failures']} of {samples} configurations (timed too)"
@@ -20,6 +27,11 @@ def _print_targets(
     print(f"ratio ours/pink (median): {ratio:.2f}   (target <= 0.35)")
     print(f"ours p99/median: {ours_stats['p99'] / ours_stats['median']:.2f}   (target <= 2)")
     print(f"ours p99.9: {ours_stats['p999']:.1f} µs   (target <= 100)")
+    print(
+        f"the machine's share (identical work, interleaved): p99/median "
+        f"{same['p99'] / same['median']:.2f}, p99.9 {same['p999']:.1f} µs at a median of "
+        f"{same['median']:.1f}"
+    )
     print(f"ratio qp/pink (median): {ratio_qp:.2f}   (target <= 1.0; {pairs} pairs)")
     cpu = {name: percentiles(values) for name, values in counts["cpu"].items()}
     print(
@@ -44,6 +56,7 @@ def report(series: dict, counts: dict, in_band: np.ndarray, samples: int, warmup
         "ours, QP mode (lexicographic, daqp)": percentiles(series["qp"]),
         "ours, no collision geometry": percentiles(series["dls_free"]),
         "ours, in a row (not interleaved)": percentiles(series["dls_in_a_row"]),
+        "ours, one configuration repeated": percentiles(series["dls_same_configuration"]),
         "pink update + solve_ik (daqp)": percentiles(series["pink"]),
         "pink solve_ik only": percentiles(series["pink_solve_only"]),
         "mink update + solve_ik (daqp)": percentiles(series["mink"]),
@@ -63,7 +76,8 @@ def report(series: dict, counts: dict, in_band: np.ndarray, samples: int, warmup
     ratio = ours_stats["median"] / pink_stats["median"]
     ratio_qp = qp_stats["median"] / pink_stats["median"]
     pairs = counts["collision_pairs"]
-    cpu = _print_targets(counts, samples, ours_stats, ratio, ratio_qp, pairs)
+    same = stats["ours, one configuration repeated"]
+    cpu = _print_targets(counts, samples, ours_stats, same, (ratio, ratio_qp), pairs)
     return {
         "name": "controller",
         "ours_us": ours_stats,
@@ -72,6 +86,7 @@ def report(series: dict, counts: dict, in_band: np.ndarray, samples: int, warmup
         "qp_us": qp_stats,
         "ours_no_collisions_us": stats["ours, no collision geometry"],
         "ours_in_a_row_us": stats["ours, in a row (not interleaved)"],
+        "ours_same_configuration_us": stats["ours, one configuration repeated"],
         "mink_us": stats["mink update + solve_ik (daqp)"],
         "collision_pairs": pairs,
         "ratio_qp_pink": round(ratio_qp, 3),

@@ -39,6 +39,11 @@ out the time the thread was preempted, to tell a loaded machine's tail from our 
 warmed the same way, timed on all configurations in a row with no other series between its
 cycles (the harness before the series were interleaved): what the interleaved figures add to
 it is the cold caches of each block's first cycles after the other series' calls.
+``ours_same_configuration_us`` (information): the five series interleaved as above once more,
+each on one configuration in every call (the one of ours' median time in the judged pass):
+identical work, so its spread
+is the machine's (interrupts, other tenants, cold caches after the other series' blocks), not
+the controller's.
 ``bench/_controller_ab.py --baseline DIR`` times this cycle against another checkout's.
 Last line: JSON.
 """
@@ -227,6 +232,10 @@ def measure(robot, scene, step, timed, warm):
     for q in warm:
         in_a_row.command(q)
     series["dls_in_a_row"] = time_calls(in_a_row.command, timed)
+    # the machine's share of the spread: identical work in every call, the same protocol
+    middle = timed[int(np.argsort(series["dls"])[len(timed) // 2])]  # a median-cost one
+    same, _ = interleaved(functions, [middle] * len(timed), previous=middle, settle=settle)
+    series["dls_same_configuration"] = same["dls"]
     return series, counts
 
 
