@@ -167,67 +167,60 @@ def test_force_moves_until_contact_and_the_position_range_keeps_priority():
     assert state.offset[2] == pytest.approx(0.0, abs=1e-9)  # the offset ends at the border
 
 
-def test_relative_jacobian_matches_pinocchio_finite_differences():
+def _sample_arm_frames():
+    """Pinocchio's sample manipulator, its data and a function of q [rad] giving the world
+    poses and LOCAL_WORLD_ALIGNED Jacobians of a moving "object" frame and the tool frame."""
     model = pin.buildSampleModelManipulator()
     data = model.createData()
     tool = model.getFrameId("effector_body")
     obj = model.getFrameId("upperarm_body")  # a moving "object": exercises the J_O terms
-    rng = np.random.default_rng(4)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     def pose_and_jacobians(q):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        world_object, world_tool = data.oMf[obj].copy(), data.oMf[tool].copy()
-        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         return (
-            world_object,
-            world_tool,
+            data.oMf[obj].copy(),
+            data.oMf[tool].copy(),
             pin.getFrameJacobian(model, data, obj, lwa),
             pin.getFrameJacobian(model, data, tool, lwa),
         )
 
+    return model, pose_and_jacobians
+
+
+def _numeric_relative_jacobian(model, pose_and_jacobians, q, step=1e-6):
+    """The relative Jacobian [m/rad; rad/rad] of the tool in the object's frame by forward
+    differences of ``relative_pose`` (angular part from log3 of Ṙ = [ω]× R, ω in O)."""
+    world_object, world_tool, _, _ = pose_and_jacobians(q)
+    rotation, translation = relative_pose(
+        world_object.rotation, world_object.translation, world_tool.rotation, world_tool.translation
+    )
+    numeric = np.zeros((6, model.nv))
+    for i in range(model.nv):
+        dq = np.zeros(model.nv)
+        dq[i] = step
+        wo, wt, _, _ = pose_and_jacobians(pin.integrate(model, q, dq))
+        r2, p2 = relative_pose(wo.rotation, wo.translation, wt.rotation, wt.translation)
+        numeric[:3, i] = (p2 - translation) / step
+        numeric[3:, i] = pin.log3(r2 @ rotation.T) / step
+    return numeric
+
+
+def test_relative_jacobian_matches_pinocchio_finite_differences():
+    model, pose_and_jacobians = _sample_arm_frames()
+    rng = np.random.default_rng(4)
     for _ in range(5):
         q = rng.uniform(-math.pi, math.pi, model.nq)
         world_object, world_tool, j_object, j_tool = pose_and_jacobians(q)
-        rotation, translation = relative_pose(
-            world_object.rotation,
-            world_object.translation,
-            world_tool.rotation,
-            world_tool.translation,
-        )
-        analytic = relative_jacobian(
-            world_object.rotation,
-            world_object.translation,
-            j_object,
-            world_tool.translation,
-            j_tool,
-        )
-        numeric = np.zeros_like(analytic)
-        step = 1e-6
-        for i in range(model.nv):
-            dq = np.zeros(model.nv)
-            dq[i] = step
-            wo, wt, _, _ = pose_and_jacobians(pin.integrate(model, q, dq))
-            r2, p2 = relative_pose(wo.rotation, wo.translation, wt.rotation, wt.translation)
-            numeric[:3, i] = (p2 - translation) / step
-            numeric[3:, i] = pin.log3(r2 @ rotation.T) / step  # Ṙ = [ω]× R, ω in O
+        frames = (world_object.rotation, world_object.translation)
+        analytic = relative_jacobian(*frames, j_object, world_tool.translation, j_tool)
+        numeric = _numeric_relative_jacobian(model, pose_and_jacobians, q)
         np.testing.assert_allclose(analytic, numeric, atol=1e-5)
         # a static object: J_O = None is the same as a zero Jacobian
         np.testing.assert_allclose(
-            relative_jacobian(
-                world_object.rotation,
-                world_object.translation,
-                None,
-                world_tool.translation,
-                j_tool,
-            ),
-            relative_jacobian(
-                world_object.rotation,
-                world_object.translation,
-                np.zeros_like(j_object),
-                world_tool.translation,
-                j_tool,
-            ),
+            relative_jacobian(*frames, None, world_tool.translation, j_tool),
+            relative_jacobian(*frames, np.zeros_like(j_object), world_tool.translation, j_tool),
         )
 
 

@@ -28,31 +28,59 @@ def half(kb, name, prop):
     return 0.0 if value is None else value / 2
 
 
-def expected_rows(kb):
-    """(triple, linkage, {axis: (lo, hi)} for positions, {axis: (lo, hi)} for forces)."""
-    blade_h = half(kb, "spatula.blade", "height")
-    pancake_h = half(kb, "pancake", "height")
-    oven_h = half(kb, "oven", "height")
-    oven_r = kb.object("oven").radius
-    pancake_r = kb.object("pancake").radius
-    blade_l = half(kb, "spatula.blade", "length")
-    return [
+def _rows_without_sizes():
+    """The rows whose ranges no object's size enters (orientation and angle)."""
+    return {
         # point towards: (pitch, =, 0, 0.2)
-        (
+        "point-towards": (
             ("point towards", "spatula.blade", "oven"),
             Linkage.CYLINDRICAL,
             {"pitch": (-0.2, 0.2)},
             {},
         ),
         # from left: (angle, =, 0.5π, 1.0)
-        (
+        "from-left": (
             ("move from left", "spatula", "oven"),
             Linkage.CYLINDRICAL,
             {"angle": (0.5 * PI - 1.0, 0.5 * PI + 1.0)},
             {},
         ),
+        # keep horizontal: (roll, =, 0, 0.05), (yaw, =, 0, 0.05); second object world
+        "horizontal": (
+            ("keep horizontal", "spatula.blade", None),
+            Linkage.CYLINDRICAL,
+            {"roll": (-0.05, 0.05), "yaw": (-0.05, 0.05)},
+            {},
+        ),
+        # flip: (roll, =, 0, 0.15), (yaw, =, 0.6π, 0.1)
+        "flip": (
+            ("flip", "spatula", None),
+            Linkage.CYLINDRICAL,
+            {"roll": (-0.15, 0.15), "yaw": (0.6 * PI - 0.1, 0.6 * PI + 0.1)},
+            {},
+        ),
+        # turn: completed to (yaw, =, 0.5π, 0.1)
+        "turn": (
+            ("turn", "spatula", None),
+            Linkage.CYLINDRICAL,
+            {"yaw": (0.5 * PI - 0.1, 0.5 * PI + 0.1)},
+            {},
+        ),
+    }
+
+
+def _sized_rows(kb):
+    """The rows whose ranges the objects' sizes widen or shift (height and distance)."""
+    blade_h = half(kb, "spatula.blade", "height")
+    pancake_h = half(kb, "pancake", "height")
+    oven_h = half(kb, "oven", "height")
+    oven_r = kb.object("oven").radius
+    pancake_r = kb.object("pancake").radius
+    blade_l = half(kb, "spatula.blade", "length")
+    next_to = pancake_r + blade_l + 0.03
+    return {
         # move under: (height, <, 0, 0), (distance, =, 0, 0) — for an object on nothing
-        (
+        "under": (
             ("move under", "spatula.blade", "oven"),
             Linkage.CYLINDRICAL,
             {"height": (-INF, -(0 + blade_h + oven_h)), "distance": (0.0, 0.0)},
@@ -60,14 +88,14 @@ def expected_rows(kb):
         ),
         # move under an object resting on a support (pancake on oven): between the support's
         # top surface and the object's centre plane; the spatula is sized by its blade
-        (
+        "under-supported": (
             ("move under", "spatula", "pancake"),
             Linkage.CYLINDRICAL,
             {"height": (blade_h - pancake_h, 0.0), "distance": (0.0, 0.0)},
             {},
         ),
         # move over: (height, >, 0.15, 0), (distance, <, radius(obj2), 0)
-        (
+        "over": (
             ("move over", "spatula.blade", "oven"),
             Linkage.CYLINDRICAL,
             {"height": (0.15 + blade_h + oven_h, INF), "distance": (-INF, oven_r)},
@@ -75,46 +103,33 @@ def expected_rows(kb):
         ),
         # move next to, edge to edge: (height, =, 0, 0),
         # (distance, =, radius(obj2) + length(obj1)/2 + 0.03, 0.01)
-        (
+        "next-to": (
             ("move next to", "spatula", "pancake"),
             Linkage.CYLINDRICAL,
-            {
-                "height": (0.0, 0.0),
-                "distance": (pancake_r + blade_l + 0.03 - 0.01, pancake_r + blade_l + 0.03 + 0.01),
-            },
-            {},
-        ),
-        # keep horizontal: (roll, =, 0, 0.05), (yaw, =, 0, 0.05); second object world
-        (
-            ("keep horizontal", "spatula.blade", None),
-            Linkage.CYLINDRICAL,
-            {"roll": (-0.05, 0.05), "yaw": (-0.05, 0.05)},
+            {"height": (0.0, 0.0), "distance": (next_to - 0.01, next_to + 0.01)},
             {},
         ),
         # lift: (height, >, 0.2, 0); world has no size; the spatula is sized by its blade
-        (("lift", "spatula", None), Linkage.CYLINDRICAL, {"height": (0.2 + blade_h, INF)}, {}),
-        # flip: (roll, =, 0, 0.15), (yaw, =, 0.6π, 0.1)
-        (
-            ("flip", "spatula", None),
+        "lift": (
+            ("lift", "spatula", None),
             Linkage.CYLINDRICAL,
-            {"roll": (-0.15, 0.15), "yaw": (0.6 * PI - 0.1, 0.6 * PI + 0.1)},
+            {"height": (0.2 + blade_h, INF)},
             {},
         ),
         # press down onto: position (height, >, -0.01, 0), force (height, =, -5 N, 1 N)
-        (
+        "press-down-onto": (
             ("press down onto", "spatula.blade", "pancake"),
             Linkage.CYLINDRICAL,
             {"height": (-0.01 + blade_h + pancake_h, INF)},
             {"height": (-6.0, -4.0)},
         ),
-        # turn: completed to (yaw, =, 0.5π, 0.1)
-        (
-            ("turn", "spatula", None),
-            Linkage.CYLINDRICAL,
-            {"yaw": (0.5 * PI - 0.1, 0.5 * PI + 0.1)},
-            {},
-        ),
-    ]
+    }
+
+
+def expected_rows(kb):
+    """Per rule row: (triple, linkage, {axis: (lo, hi)} for positions, {axis: (lo, hi)} for
+    forces)."""
+    return {**_rows_without_sizes(), **_sized_rows(kb)}
 
 
 ROW_IDS = [
@@ -132,9 +147,11 @@ ROW_IDS = [
 ]
 
 
-@pytest.mark.parametrize("row", range(len(ROW_IDS)), ids=ROW_IDS)
+@pytest.mark.parametrize("row", ROW_IDS)
 def test_rule_row_produces_the_papers_ranges(kb, row):
-    triple, linkage, positions, forces = expected_rows(kb)[row]
+    rows = expected_rows(kb)
+    assert set(rows) == set(ROW_IDS)  # every row is checked
+    triple, linkage, positions, forces = rows[row]
     constraint = run(kb, *triple)
     assert constraint.linkage is linkage
     weighted = {a for a in constraint.axes if constraint.is_weighted(a)}

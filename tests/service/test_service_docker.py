@@ -159,15 +159,8 @@ def test_nginx_balances_the_replicas():
     assert int(size.group(1)) * factor > 256 * 1024  # the service answers 413 itself
 
 
-@pytest.mark.slow
-def test_the_built_wheel_installs_and_serves_from_a_fresh_environment(tmp_path):
-    from importlib.metadata import version
-
-    setuptools = version("setuptools")
-    assert int(setuptools.split(".")[0]) >= 77, (
-        f".venv has setuptools {setuptools}; building without isolation (no download at test "
-        "time) needs the build-system's setuptools>=77: install the dev extra"
-    )
+def _built_wheel(tmp_path: Path) -> Path:
+    """The project's wheel, built without isolation (nothing downloaded) from a copy of it."""
     source = tmp_path / "src"
     shutil.copytree(
         ROOT,
@@ -186,19 +179,22 @@ def test_the_built_wheel_installs_and_serves_from_a_fresh_environment(tmp_path):
         ),
     )
     wheels = tmp_path / "wheels"
-    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--no-input"]
     subprocess.run(
-        [*pip, "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", wheels, source],
+        [*_PIP, "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", wheels, source],
         check=True,
         timeout=300,
     )
     (wheel,) = wheels.glob("symbolink-*.whl")
+    return wheel
 
-    venv = tmp_path / "venv"
+
+def _fresh_environment_with(wheel: Path, venv: Path) -> Path:
+    """A new virtual environment at ``venv`` with only ``wheel`` installed and .venv's
+    dependencies on its path; its python."""
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", venv], check=True, timeout=120)
     python = venv / "bin" / "python"
     subprocess.run(
-        [*pip, "--python", python, "install", "-q", "--no-deps", "--no-index", wheel],
+        [*_PIP, "--python", python, "install", "-q", "--no-deps", "--no-index", wheel],
         check=True,
         timeout=300,
     )
@@ -214,6 +210,23 @@ def test_the_built_wheel_installs_and_serves_from_a_fresh_environment(tmp_path):
     Path(purelib, "dependencies-from-dot-venv.pth").write_text(
         sysconfig.get_paths()["purelib"] + "\n", encoding="utf-8"
     )
+    return python
+
+
+_PIP = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--no-input"]
+
+
+@pytest.mark.slow
+def test_the_built_wheel_installs_and_serves_from_a_fresh_environment(tmp_path):
+    from importlib.metadata import version
+
+    setuptools = version("setuptools")
+    assert int(setuptools.split(".")[0]) >= 77, (
+        f".venv has setuptools {setuptools}; building without isolation (no download at test "
+        "time) needs the build-system's setuptools>=77: install the dev extra"
+    )
+    venv = tmp_path / "venv"
+    python = _fresh_environment_with(_built_wheel(tmp_path), venv)
     probe = """
 import sys
 from importlib import resources
