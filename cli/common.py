@@ -78,6 +78,7 @@ def strictly_failed(args: argparse.Namespace, translation) -> bool:
 def read_plan(path: Path):
     """The plan in the file ``path``; ``-`` reads standard input (UTF-8, same size limit)."""
     from symbolink.grammar import GrammarError, parse_text
+    from symbolink.grammar.reader import STDIN, decode_utf8
 
     if str(path) != "-":
         return parse_plan_file(path)
@@ -85,16 +86,9 @@ def read_plan(path: Path):
     if len(data) > MAX_PLAN_BYTES:
         raise GrammarError(
             f"input is more than {MAX_PLAN_BYTES} bytes; the limit is {MAX_PLAN_BYTES}",
-            source="<stdin>",
+            source=STDIN,
         )
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise GrammarError(
-            f"standard input is not valid UTF-8 (byte {error.start}); send UTF-8 text",
-            source="<stdin>",
-        ) from None
-    return parse_text(text, source="<stdin>")
+    return parse_text(decode_utf8(data, STDIN), source=STDIN)
 
 
 def bundled_plan() -> Path:

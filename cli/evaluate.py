@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from .common import add_execution_options, bundled_plan, translate_file
+from .files import check_output, write_atomically
 from .main import EXIT_OK
 
 
@@ -134,6 +135,13 @@ def run(args: argparse.Namespace) -> int:
     from symbolink.evaluation.scenes import choose_scene, load_choice
     from symbolink.evaluation.table import format_table
 
+    for option, path, plot in (
+        ("--json", args.json, False),
+        ("--plot", args.plot, True),
+        ("--physics-plot", args.physics_plot, True),
+    ):
+        if path is not None:
+            check_output(path, option, plot=plot)
     translation = translate_file(args.plan or bundled_plan(), args)
     choice = choose_scene(None if args.scene is None else str(args.scene), args.tool_mount)
     config = _config(args, choice)
@@ -224,7 +232,7 @@ def _write_results(args: argparse.Namespace, evaluation) -> None:
     from symbolink.evaluation.table import format_table
 
     if args.json:
-        _write_atomically(args.json, json.dumps(evaluation.to_wire(), indent=2) + "\n")
+        write_atomically(args.json, json.dumps(evaluation.to_wire(), indent=2) + "\n")
         print(f"json: {args.json}")
     if args.plot:
         results_chart(
@@ -279,16 +287,9 @@ def _sweep(args, translation, base_robot, scene, choice, config, engine) -> int:
     if args.json:
         data = {"scene": choice.name, "trials": config.trials, "seed": config.seed}
         data |= {"seeds": config.seeds, "rows": rows}
-        _write_atomically(args.json, json.dumps(data, indent=2) + "\n")
+        write_atomically(args.json, json.dumps(data, indent=2) + "\n")
         print(f"json: {args.json}")
     if args.plot:
         sweep_chart(args.plot, rows, title)
         print(f"plot: {args.plot}")
     return EXIT_OK
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    """Never leave a half-written results file: write beside it, then rename."""
-    temporary = path.with_name(path.name + ".tmp")
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)

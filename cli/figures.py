@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from symbolink.core import SymbolinkError
+
+from .files import printable
 from .main import EXIT_OK
 
 
@@ -24,7 +27,15 @@ def run(args: argparse.Namespace) -> int:
     from symbolink.controller import ExecutionOptions
     from symbolink.evaluation.figures import joint_limit_figure, range_controller_figure
 
-    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        shown = printable(str(args.out))
+        raise SymbolinkError(f"{shown!r} exists and is not a directory") from None
+    except OSError as error:
+        raise SymbolinkError(
+            f"cannot create the directory {printable(str(args.out))!r}: {error.strerror}"
+        ) from None
     defaults = ExecutionOptions()
     written = [
         range_controller_figure(args.out / "fig3_range_controller.png"),

@@ -10,12 +10,21 @@ cannot move the cursor or recolour the terminal.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
-import stat
 from pathlib import Path
 
 from symbolink.core import SymbolinkError
+from symbolink.core.bounded_read import (
+    DIRECTORY,
+    GREW,
+    MISSING,
+    SPECIAL,
+    TOO_LARGE,
+    UnreadableFile,
+    read_regular_file,
+)
 
 #: Size caps [bytes] per kind of file.
 MAX_PLAN_BYTES = 262_144
@@ -45,34 +54,24 @@ def read_bytes(path: Path, what: str, max_bytes: int, *, read: bool = True) -> b
     """The content of the regular file ``path`` (at most ``max_bytes``)."""
     shown = printable(str(path))
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    except FileNotFoundError:
-        raise SymbolinkError(f"cannot read {what} file {shown!r}: no such file") from None
-    except OSError as error:
-        raise SymbolinkError(f"{what} {shown!r}: cannot open: {error.strerror}") from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            kind = "a directory" if stat.S_ISDIR(info.st_mode) else "not a regular file"
-            raise SymbolinkError(f"{what} {shown!r} is {kind}; give a regular file")
-        if info.st_size > max_bytes:
-            raise SymbolinkError(
-                f"{what} {shown!r}: input is {info.st_size} bytes; the limit is {max_bytes}"
+        return read_regular_file(path, max_bytes, read=read)
+    except UnreadableFile as refusal:
+        kind = refusal.kind
+        if kind == MISSING:
+            message = f"cannot read {what} file {shown!r}: no such file"
+        elif kind in (DIRECTORY, SPECIAL):
+            shape = "a directory" if kind == DIRECTORY else "not a regular file"
+            message = f"{what} {shown!r} is {shape}; give a regular file"
+        elif kind == TOO_LARGE:
+            message = f"{what} {shown!r}: input is {refusal.size} bytes; the limit is {max_bytes}"
+        elif kind == GREW:
+            message = (
+                f"{what} {shown!r}: input is more than {max_bytes} bytes; the limit is {max_bytes}"
             )
-        if not read:
-            return b""
-        os.set_blocking(fd, True)
-        with os.fdopen(fd, "rb", closefd=False) as stream:
-            data = stream.read(max_bytes + 1)
-    except OSError as error:
-        raise SymbolinkError(f"{what} {shown!r}: cannot read: {error.strerror}") from None
-    finally:
-        os.close(fd)
-    if len(data) > max_bytes:  # it grew while it was read
-        raise SymbolinkError(
-            f"{what} {shown!r}: input is more than {max_bytes} bytes; the limit is {max_bytes}"
-        )
-    return data
+        else:
+            verb = "open" if refusal.opening else "read"
+            message = f"{what} {shown!r}: cannot {verb}: {refusal.reason}"
+        raise SymbolinkError(message) from None
 
 
 def read_text(path: Path, what: str, max_bytes: int) -> str:
@@ -86,4 +85,50 @@ def read_text(path: Path, what: str, max_bytes: int) -> str:
         raise SymbolinkError(
             f"{what} {printable(str(path))!r} is not UTF-8: byte {error.start} "
             f"(line {line}, column {column}): {error.reason}"
+        ) from None
+
+
+def plot_formats() -> frozenset[str]:
+    """The file suffixes matplotlib's ``savefig`` writes (``.png``, ``.svg``, …); an error
+    saying how to install matplotlib where it is missing (an optional dependency)."""
+    from symbolink.evaluation.figures import pyplot
+
+    pyplot()  # matplotlib is there (else the error says how to install it)
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return frozenset("." + name for name in FigureCanvasBase.get_supported_filetypes())
+
+
+def check_output(path: Path, what: str, *, plot: bool = False) -> None:
+    """Refuse an output ``path`` that cannot be written, before any work is done: the path must
+    not be a folder, a plot's suffix must name an image format, and the folder must exist and
+    be writable."""
+    shown = printable(str(path))
+    if path.is_dir():
+        raise SymbolinkError(f"{what} {shown!r} is a directory; give a file name")
+    if plot and path.suffix.lower() not in (formats := plot_formats()):
+        raise SymbolinkError(
+            f"{what} {shown!r}: unknown image format {path.suffix or '(no suffix)'!r}; "
+            f"use one of: {', '.join(sorted(formats))}"
+        )
+    folder = path.parent
+    if not folder.is_dir():
+        folder_shown = printable(str(folder))
+        raise SymbolinkError(f"{what} {shown!r}: the folder {folder_shown!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise SymbolinkError(f"{what} {shown!r}: the folder is not writable")
+
+
+def write_atomically(path: Path, text: str, what: str = "--json") -> None:
+    """Write ``text`` (UTF-8) to ``path`` beside it first, then rename: never a half-written
+    results file, and no temporary file left when either step fails."""
+    temporary = path.with_name(path.name + ".tmp")
+    try:
+        temporary.write_text(text, encoding="utf-8")
+        os.replace(temporary, path)
+    except OSError as error:
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+        raise SymbolinkError(
+            f"{what} {printable(str(path))!r}: cannot write: {error.strerror or error}"
         ) from None

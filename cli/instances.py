@@ -15,6 +15,7 @@ from .common import (
     load_robot_and_scene,
     parse_plan_file,
 )
+from .files import check_output
 from .main import EXIT_OK
 
 
@@ -55,6 +56,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.n < 1:
         raise EvaluationError(f"--n must be >= 1 instances, got {args.n}")
+    if not 0 <= args.seed < 2**32:
+        raise EvaluationError(f"--seed must be a whole number in 0..{2**32 - 1}, got {args.seed}")
+    if args.plot is not None:
+        check_output(args.plot, "--plot", plot=True)
     plan = parse_plan_file(args.plan or bundled_plan())
     kb = load_kb(args)
     translation = translate_plan(plan, kb)

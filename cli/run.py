@@ -19,7 +19,7 @@ from .common import (
     strictly_failed,
     translate_file,
 )
-from .files import printable
+from .files import check_output, printable
 from .main import EXIT_FAILED, EXIT_OK
 
 #: [s] most simulated time per step the command line accepts.
@@ -78,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
             f"--timeout: step_timeout must be a finite number > 0 and at most {MAX_TIMEOUT:g} s, "
             f"got {args.timeout}"
         )
+    if args.plot is not None:
+        check_output(args.plot, "--plot", plot=True)
     translation = translate_file(args.plan or bundled_plan(), args)
     if strictly_failed(args, translation):
         return EXIT_FAILED

@@ -14,6 +14,7 @@ import os
 from symbolink.core import SymbolinkError
 
 from .common import add_ontology_option
+from .files import printable
 
 FACTORY = "symbolink.service.app:create_app_from_env"
 #: uvicorn's HTTP protocol with TCP_NODELAY (see that module: without it, N workers stall).
@@ -92,7 +93,9 @@ def run(args: argparse.Namespace) -> int:
     if args.ontology is not None:
         path = args.ontology.expanduser().resolve()
         if not path.is_file():
-            raise SymbolinkError(f"ontology file {str(args.ontology)!r} does not exist")
+            shown = printable(str(args.ontology))
+            problem = "is not a regular file" if path.exists() else "does not exist"
+            raise SymbolinkError(f"ontology file {shown!r} {problem}")
         os.environ["SYMBOLINK_ONTOLOGY"] = str(path)
     if args.watch:
         os.environ["SYMBOLINK_WATCH"] = "true"

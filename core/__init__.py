@@ -2,6 +2,7 @@
 
 from .constraint_set import ConstraintSet, Ignored, Translation
 from .constraints import (
+    MAX_PRIORITY,
     AxisConflict,
     AxisRule,
     ConstraintSource,
@@ -19,6 +20,7 @@ __all__ = [
     "FREE",
     "INF",
     "LINEAR_AXES",
+    "MAX_PRIORITY",
     "AxisConflict",
     "AxisRule",
     "ConstraintError",

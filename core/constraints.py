@@ -12,6 +12,7 @@ from .errors import ConstraintError
 from .linkage import Linkage
 from .ranges import INF, Range
 from .symbolic_constraints import (
+    MAX_PRIORITY,
     AxisRule,
     ConstraintSource,
     Mode,
@@ -21,6 +22,7 @@ from .symbolic_constraints import (
 )
 
 __all__ = [
+    "MAX_PRIORITY",
     "AxisConflict",
     "AxisRule",
     "ConstraintSource",

@@ -53,6 +53,11 @@ class AxisRule:
     control_gain: float | None = None
 
 
+#: The lowest hierarchy level a plan may name (0 = highest): text plans, the service's bodies
+#: and its answers share it, so that a translation can be sent back to /v1/check as it is.
+MAX_PRIORITY = 16
+
+
 @dataclass(frozen=True, slots=True)
 class SymbolicConstraint:
     """An interpreted instruction: canonical ``action`` between the frames ``tool`` and ``object``.

@@ -15,7 +15,9 @@ from symbolink.controller.range_control import range_velocity, range_weight
 from .protocol import EvaluationError
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib's pyplot on the Agg back end; :class:`EvaluationError` saying how to install it
+    where matplotlib (an optional dependency) is missing."""
     try:
         import matplotlib
     except ImportError:
@@ -34,7 +36,7 @@ def range_controller_figure(
     path: Path, lo: float = -0.5, hi: float = 0.5, margin: float = 0.15, gain: float = 1.0
 ) -> Path:
     """Figure 3: desired velocity ẏ (Eq. 2a) and weight w (Eq. 2b) over y, range [lo, hi]."""
-    plt = _pyplot()
+    plt = pyplot()
     y = np.linspace(lo - 0.6, hi + 0.6, 801)
     n = y.size
     v = range_velocity(y, np.full(n, lo), np.full(n, hi), margin, gain)
@@ -62,7 +64,7 @@ def joint_limit_figure(
     max_velocity: float = 0.5,
 ) -> Path:
     """Figure 4: joint-limit avoidance velocity q̇_a (Eq. 4) over q [rad]."""
-    plt = _pyplot()
+    plt = pyplot()
     q = np.linspace(q_lower, q_upper, 1201)
     v = joint_limit_velocity(
         q, np.full(q.size, q_lower), np.full(q.size, q_upper), distance, max_velocity
@@ -92,7 +94,7 @@ def results_chart(
 ) -> Path:
     """Bar chart: success rate per step for both controllers (ours of ``trials``, with Wilson
     95 % intervals when given), beside the paper's Table I (of 30)."""
-    plt = _pyplot()
+    plt = pyplot()
     series = [
         ("constraint-based (ours)", "constraint", results["constraint"], trials, "tab:blue", None),
         ("constraint-based (paper)", None, paper["constraint"], 30, "tab:blue", "//"),
@@ -141,7 +143,7 @@ def trajectory_figure(path: Path, translation, report) -> Path:
     """
     from symbolink.core import LINEAR_AXES
 
-    plt = _pyplot()
+    plt = pyplot()
     panels = []
     for step_set, step in zip(translation.steps, report.steps, strict=False):
         if step.trajectory is None:
@@ -220,7 +222,7 @@ def instances_figure(path: Path, scene, groups, title: str) -> Path:
     ``groups``: sequence of ``(label, instances, color)``; unreachable instances are drawn
     hatched-light (alpha 0.25), reachable ones solid.
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(6.4, 5.6))
     ax = fig.add_subplot(projection="3d")
     for name, obj in scene.objects.items():

@@ -74,9 +74,9 @@ def format_sweep(rows: Sequence[dict[str, object]]) -> str:
 
 def sweep_chart(path: Path, rows: Sequence[dict[str, object]], title: str) -> Path:
     """Grouped bars: total success rate per mount, one group per box, both controllers."""
-    from .figures import _pyplot
+    from .figures import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     mounts = list(dict.fromkeys(r["mount"] for r in rows))
     boxes = list(dict.fromkeys(r["box"] for r in rows))
     fig, axes = plt.subplots(1, len(boxes), figsize=(3.2 * len(boxes), 3.4), sharey=True)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
-from symbolink.core import UnknownNameError
+from symbolink.core import MAX_PRIORITY, UnknownNameError
 from symbolink.core.designator import (
     Designator,
     Form,
@@ -249,11 +249,16 @@ class _PlanReader:
 
     def _priority(self, form: Form, members: list[NamedInstruction], seen: dict[str, Span]) -> None:
         level = form.args[0] if form.args else None
-        if not isinstance(level, Number) or not isinstance(level.value, int) or level.value < 0:
+        if (
+            not isinstance(level, Number)
+            or not isinstance(level.value, int)
+            or not 0 <= level.value <= MAX_PRIORITY
+        ):
             where = form if level is None else level
             raise _at(
                 where,
-                "(priority N member ...) needs a whole number N >= 0 first (0 = highest); "
+                f"(priority N member ...) needs a whole number 0 <= N <= {MAX_PRIORITY} first "
+                "(0 = highest); "
                 f"found {'nothing' if level is None else describe(level)}",
                 ("NUMBER",),
             )

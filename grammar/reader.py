@@ -23,6 +23,8 @@ from .plan import SourceText, read_plan
 #: Default limits: the largest input [B] and the deepest list nesting accepted.
 MAX_BYTES = 262_144
 MAX_DEPTH = 64
+#: The source name of standard input in errors and spans.
+STDIN = "<stdin>"
 
 
 def _line_text(text: str, line: int) -> str:
@@ -97,7 +99,9 @@ def parse_text(
         ) from None
 
 
-def _decode(data: bytes, source: str) -> str:
+def decode_utf8(data: bytes, source: str) -> str:
+    """``data`` as text (UTF-8, a leading BOM dropped); :class:`GrammarError` at the line and
+    column of the first byte that is not UTF-8 (``source`` ``"<stdin>"``: standard input)."""
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -108,8 +112,9 @@ def _decode(data: bytes, source: str) -> str:
         line_end = data.find(b"\n", start)
         line_text = data[line_start : None if line_end < 0 else line_end].decode("utf-8", "replace")
         raise GrammarError(
-            f"the file is not valid UTF-8: byte 0x{data[start]:02x} cannot start or continue "
-            "a character here; save the file as UTF-8",
+            f"the {'input' if source == STDIN else 'file'} is not valid UTF-8: byte "
+            f"0x{data[start]:02x} cannot start or continue a character here; "
+            + ("send UTF-8 text" if source == STDIN else "save the file as UTF-8"),
             source=source,
             line=line,
             column=column,
@@ -147,5 +152,5 @@ def parse_file(
             f"cannot read {source}: {error.strerror or error}", source=source
         ) from None
     return parse_text(
-        _decode(data, source), source=source, max_bytes=max_bytes, max_depth=max_depth
+        decode_utf8(data, source), source=source, max_bytes=max_bytes, max_depth=max_depth
     )

@@ -17,6 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
+from symbolink.core import bounded_read
+from symbolink.core.bounded_read import UnreadableFile, read_regular_file
+
 from .errors import OntologyLoadError
 from .syntaxes import Document, read_document
 
@@ -57,17 +60,23 @@ class Closure:
         return combined.hexdigest()
 
 
-def read_file(path: Path, label: str | None = None) -> bytes:
-    """The bytes of ``path``; :class:`OntologyLoadError` naming ``label`` when unreadable."""
+def read_file(path: Path, label: str | None = None, max_bytes: int = MAX_CLOSURE_BYTES) -> bytes:
+    """The bytes of the regular file ``path`` (at most ``max_bytes``);
+    :class:`OntologyLoadError` naming ``label`` when it is unreadable, not a regular file (a
+    FIFO or device is refused before anything is read: ``/dev/zero`` never ends) or too large."""
     label = label or str(path)
     try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise OntologyLoadError(label, "no such file") from None
-    except IsADirectoryError:
-        raise OntologyLoadError(label, "is a directory, not an ontology file") from None
-    except OSError as error:
-        raise OntologyLoadError(label, f"cannot read it: {error.strerror or error}") from None
+        return read_regular_file(path, max_bytes)
+    except UnreadableFile as refusal:
+        reasons = {
+            bounded_read.MISSING: "no such file",
+            bounded_read.DIRECTORY: "is a directory, not an ontology file",
+            bounded_read.SPECIAL: "is not a regular file (a FIFO, socket or device)",
+            bounded_read.TOO_LARGE: f"{refusal.size} bytes; at most {max_bytes} are read",
+            bounded_read.GREW: f"more than {max_bytes} bytes; at most that many are read",
+        }
+        reason = reasons.get(refusal.kind, f"cannot read it: {refusal.reason}")
+        raise OntologyLoadError(label, reason) from None
 
 
 def read_closure(path: Path, data: bytes | None = None) -> Closure:
@@ -91,7 +100,11 @@ def read_closure(path: Path, data: bytes | None = None) -> Closure:
                 raise OntologyLoadError(
                     str(path), f"the import closure has more than {MAX_IMPORTED_FILES} files"
                 )
-            data = read_file(target, f"{target} (imported as <{iri}> by {document.path})")
+            data = read_file(
+                target,
+                f"{target} (imported as <{iri}> by {document.path})",
+                max_bytes=max(MAX_CLOSURE_BYTES - total, 0),
+            )
             total += len(data)
             if total > MAX_CLOSURE_BYTES:
                 raise OntologyLoadError(

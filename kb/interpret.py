@@ -13,7 +13,8 @@ from dataclasses import dataclass
 from symbolink.core import Ignored, Mode, SymbolicConstraint, UnknownNameError
 from symbolink.core.designator import NO_SPAN, NamedInstruction, Plan
 
-from .reading import Skip, known_object, read_instruction
+from .bindings import Skip
+from .reading import known_object, read_instruction
 from .snapshot import ActionInfo, KnowledgeBase, ObjectInfo
 
 

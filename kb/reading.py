@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 from symbolink.core import UnknownNameError
 from symbolink.core.designator import (
-    Binding,
     Designator,
     Instruction,
     Node,
@@ -27,7 +26,7 @@ from symbolink.core.designator import (
 )
 from symbolink.grammar import bare_name, describe
 
-from .bindings import variable_bindings
+from .bindings import Skip, follow, resolve, variable_bindings
 from .names import normalize_name, normalize_phrase
 from .snapshot import KnowledgeBase, ObjectInfo
 
@@ -36,14 +35,6 @@ from .snapshot import KnowledgeBase, ObjectInfo
 LOCATION_KEYS = ("destination", "location", "target")
 #: Designator kinds that describe a movement; any other kind is reported as no instruction.
 ACTING_KINDS = ("action", "motion")
-
-
-class Skip(Exception):
-    """The instruction is ignored, for ``reason``."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
 
 
 def known_object(kb: KnowledgeBase, name: str) -> ObjectInfo:
@@ -110,7 +101,7 @@ def _read_designator(instruction: Perform | Designator, kb: KnowledgeBase) -> Re
         key = bare_name(prop.key)
         if key not in LOCATION_KEYS:
             continue
-        place = _resolve(_single_value(prop, key), bindings)
+        place = resolve(_single_value(prop, key), bindings)
         if isinstance(place, Designator) and place.kind == "location":
             phrase, obj = _located(type_words, place, kb, bindings, designator.kind)
             return Reading(phrase, tool, obj, kind=designator.kind)
@@ -202,28 +193,38 @@ def _located(
     return phrase, _frame_of(_single_value(chosen, chosen.key), kb, bindings, chosen.key)
 
 
-def _frame_of(node: Node, kb: KnowledgeBase, bindings: dict[str, Node], role: str) -> str:
+def _frame_of(
+    node: Node,
+    kb: KnowledgeBase,
+    bindings: dict[str, Node],
+    role: str,
+    through: frozenset[str] = frozenset(),
+) -> str:
     """The frame name an object reference denotes: a symbol, ``(an object (name X))``,
-    ``(an object (type T))`` or ``(an object-part (part-of X) (type T))``."""
-    node = _resolve(node, bindings)
+    ``(an object (type T))`` or ``(an object-part (part-of X) (type T))``. ``through``: the
+    variables whose values are being read (a designator that names one of them again is a
+    cycle, which is a Skip, not an endless recursion)."""
+    node, through = follow(node, bindings, through)
     word = _word(node)
     if word is not None:
         return word
     if isinstance(node, Designator) and node.kind == "object":
-        return _object_designator(node, kb, bindings)
+        return _object_designator(node, kb, bindings, through)
     if isinstance(node, Designator) and node.kind == "object-part":
-        return _part_designator(node, kb, bindings)
+        return _part_designator(node, kb, bindings, through)
     raise Skip(f"the {role} must be an object, not {describe(node)}")
 
 
-def _object_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, Node]) -> str:
+def _object_designator(
+    node: Designator, kb: KnowledgeBase, bindings: dict[str, Node], through: frozenset[str]
+) -> str:
     name = _get(node, "name")
     if name is not None:
-        return _frame_of(_single_value(name, "name"), kb, bindings, "object name")
+        return _frame_of(_single_value(name, "name"), kb, bindings, "object name", through)
     kind = _get(node, "type")
     if kind is None:
         raise Skip("(an object ...) needs (name ...) or (type ...) to say which object")
-    type_name = _frame_of(_single_value(kind, "type"), kb, bindings, "object type")
+    type_name = _frame_of(_single_value(kind, "type"), kb, bindings, "object type", through)
     matches = kb.objects_of_type(type_name)
     exact = [m for m in matches if normalize_name(m.name) == normalize_name(type_name)]
     if exact:
@@ -237,15 +238,17 @@ def _object_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, 
     raise Skip(f"(an object (type {type_name})) is ambiguous: it matches {names}; say (name ...)")
 
 
-def _part_designator(node: Designator, kb: KnowledgeBase, bindings: dict[str, Node]) -> str:
+def _part_designator(
+    node: Designator, kb: KnowledgeBase, bindings: dict[str, Node], through: frozenset[str]
+) -> str:
     whole_property = _get(node, "part-of")
     kind = _get(node, "type")
     if whole_property is None or kind is None:
         raise Skip("(an object-part ...) needs (part-of OBJECT) and (type PART)")
     whole = known_object(
-        kb, _frame_of(_single_value(whole_property, "part-of"), kb, bindings, "whole")
+        kb, _frame_of(_single_value(whole_property, "part-of"), kb, bindings, "whole", through)
     )
-    part_type = _frame_of(_single_value(kind, "type"), kb, bindings, "part type")
+    part_type = _frame_of(_single_value(kind, "type"), kb, bindings, "part type", through)
     frame = whole.parts.get(normalize_name(part_type))
     if frame is None:
         has = ", ".join(f"{t!r} ({f})" for t, f in whole.parts.items()) or "none"
@@ -258,22 +261,3 @@ def _single_value(prop: Property, key: str) -> Node:
     if len(prop.values) != 1:
         raise Skip(f"({key} ...) must hold exactly one value, it holds {len(prop.values)}")
     return prop.values[0]
-
-
-def _resolve(node: Node, bindings: dict[str, Node]) -> Node:
-    """Follow ``?var = value`` bindings to the value (a variable bound elsewhere in the same
-    designator counts)."""
-    seen = set()
-    while True:
-        if isinstance(node, Binding):
-            node = node.value
-        elif isinstance(node, Variable):
-            if node.name in seen or node.name not in bindings:
-                raise Skip(
-                    f"the variable ?{node.name} is not bound to a value; name the object, or bind "
-                    f"it where it is used (?{node.name} = ...)"
-                )
-            seen.add(node.name)
-            node = bindings[node.name]
-        else:
-            return node

@@ -49,6 +49,21 @@ class _NotJson(ValueError):
     """A JSON constant (NaN, Infinity, -Infinity) that JSON itself does not have."""
 
 
+class _DuplicateKey(ValueError):
+    """A JSON object that names one member twice: ``args`` = (the name,)."""
+
+
+def _unique_members(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    members = dict(pairs)
+    if len(members) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKey(key)
+            seen.add(key)
+    return members
+
+
 class _BadNumber(ValueError):
     """A JSON integer Python cannot convert: ``args`` = (its literal, why)."""
 
@@ -103,7 +118,20 @@ def check_json_body(body: bytes) -> tuple[Failure | None, Any]:
             {"position": error.start},
         ), None
     try:
-        return None, json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+        return None, json.loads(
+            text,
+            parse_constant=_reject_constant,
+            parse_int=_parse_int,
+            object_pairs_hook=_unique_members,
+        )
+    except _DuplicateKey as error:
+        (key,) = error.args
+        return (
+            "malformed-body",
+            f"the member {key!r} is given twice in one JSON object; give each member once "
+            "(JSON parsers differ on which one counts)",
+            {"member": key},
+        ), None
     except _NotJson as error:
         where = next(
             (m.start(1) for m in _CONSTANT.finditer(text) if m.group(1)), text.find(str(error))

@@ -10,6 +10,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 from symbolink.core import (
+    MAX_PRIORITY,
     AxisRule,
     ConstraintSource,
     Linkage,
@@ -95,7 +96,7 @@ class ChainWire(_Strict):
         default=None, description="[lo, hi] per axis, [N] or [N m]; default: all free."
     )
     weights: Annotated[list[Weight], Field(min_length=6, max_length=6)]
-    priority: int = Field(default=0, ge=0, le=16)
+    priority: int = Field(default=0, ge=0, le=MAX_PRIORITY)
     hard: Annotated[list[Weight], Field(min_length=6, max_length=6)] | None = Field(
         default=None,
         description="1 where the position range is a hard inequality in QP mode (a weighted "

@@ -24,6 +24,7 @@ from pydantic import (
     model_validator,
 )
 from symbolink.core import (
+    MAX_PRIORITY,
     Linkage,
 )
 from symbolink.core.designator import NamedInstruction, Plan, Step, Triple
@@ -77,7 +78,7 @@ class StepMember(_Strict):
 
     constraint: int = Field(ge=0, description="Index into `triples` (0-based).")
     priority: int = Field(
-        default=0, ge=0, le=16, description="0 = highest; higher runs in the null space."
+        default=0, ge=0, le=MAX_PRIORITY, description="0 = highest; higher runs in the null space."
     )
     hard: bool = Field(
         default=False, description="Its position ranges are hard inequalities in QP mode."
