@@ -26,6 +26,7 @@ from .pose import MAX_COORDINATE, QUATERNION_TOLERANCE, Pose
 
 __all__ = [
     "MAX_COORDINATE",
+    "MAX_SHAPED_OBJECTS",
     "MAX_SUPPORT_DEPTH",
     "QUATERNION_TOLERANCE",
     "WORLD",
@@ -41,6 +42,11 @@ WORLD = "world"
 
 #: Longest ``on`` chain (object on object on …) a scene may hold.
 MAX_SUPPORT_DEPTH = 1000
+
+#: Most objects with a ``shape`` a scene may hold: Pinocchio's ``addGeometryObject`` resizes an
+#: ngeoms × ngeoms pair map on each call, so building the collision model costs the cube of
+#: their number (1,600 shapes took 4 s, 3,200 took 45 s; 512 take 0.1 s).
+MAX_SHAPED_OBJECTS = 512
 
 
 # -- scene parts ------------------------------------------------------------------------------
@@ -128,6 +134,14 @@ class Scene:
                     object=obj.name,
                 )
         self._check_acyclic()
+        shaped = sum(1 for obj in self.objects.values() if obj.shape is not None)
+        if shaped > MAX_SHAPED_OBJECTS:
+            raise SceneError(
+                f"the scene has {shaped} objects with a shape; at most {MAX_SHAPED_OBJECTS} are "
+                "supported (the collision checker's cost grows with the cube of their number): "
+                "leave out the shapes of objects no step comes near",
+                limit=MAX_SHAPED_OBJECTS,
+            )
         for contact in self.contacts:
             self._object(contact.object, f"contact surface {contact.name!r}")
 

@@ -6,7 +6,6 @@ field (and, for text, the line and column).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from importlib import resources
@@ -15,6 +14,15 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Strict, ValidationError, model_validator
+from symbolink.core.strict_json import (
+    CONSTANT,
+    DEPTH,
+    INTEGER,
+    MEMBER,
+    SYNTAX,
+    JsonRefusal,
+    strict_loads,
+)
 
 from .errors import SceneError
 from .pose import MAX_COORDINATE, Pose, frozen_array
@@ -123,16 +131,21 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
 
 def scene_from_text(text: str, source: str = "<text>") -> Scene:
     """Build a :class:`Scene` from the JSON text of a scene file; ``source`` names it in errors
-    (which give the line and column of bad JSON)."""
+    (which give the line and column of bad JSON: :func:`symbolink.core.strict_json.strict_loads`,
+    so an object named twice is refused, not silently dropped)."""
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise SceneError(
-            f"scene file {source!r} is not JSON: {error.msg} at line {error.lineno}, "
-            f"column {error.colno}"
-        ) from None
-    except RecursionError:
-        raise SceneError(f"scene file {source!r} nests too deeply") from None
+        data = strict_loads(text)
+    except JsonRefusal as refusal:
+        at = f"at line {refusal.line}, column {refusal.column}"
+        reasons = {
+            SYNTAX: f"is not JSON: {refusal.what} {at}",
+            DEPTH: "nests too deeply",
+            MEMBER: f"gives the member {refusal.what!r} twice in one JSON object (two objects "
+            "of one name?); give each member once",
+            CONSTANT: f"has {refusal.what} {at}, which is not JSON: give a finite number",
+            INTEGER: f"has {refusal.what} {at}; give a number of a few digits",
+        }
+        raise SceneError(f"scene file {source!r} {reasons[refusal.kind]}") from None
     return scene_from_dict(data, source=source)
 
 

@@ -54,6 +54,46 @@ def check_urdf_xml(path: Path) -> None:
             path=str(path),
             root=root.tag,
         )
+    _check_numbers(root, path)
+
+
+#: The numeric attributes urdfdom reads, by element, and how many numbers each holds.
+_NUMBERS = {
+    "origin": {"xyz": 3, "rpy": 3},
+    "limit": {"lower": 1, "upper": 1, "velocity": 1, "effort": 1},
+    "box": {"size": 3},
+    "cylinder": {"radius": 1, "length": 1},
+    "sphere": {"radius": 1},
+    "mesh": {"scale": 3},
+    "axis": {"xyz": 3},
+}
+
+
+def _check_numbers(root: ElementTree.Element, path: Path) -> None:
+    """Every number urdfdom reads is finite: urdfdom refuses a ``nan`` in a joint with a
+    message naming neither joint nor attribute, and drops a ``<collision>`` holding one (the
+    link then has no collision shape at all), writing both to the process' stderr."""
+    for owner in root:
+        kind = owner.tag.rpartition("}")[2]
+        for element in owner.iter():
+            tag = element.tag.rpartition("}")[2]
+            for attribute, count in _NUMBERS.get(tag, {}).items():
+                text = element.get(attribute)
+                if text is None:
+                    continue
+                try:
+                    values = [float(v) for v in text.split()]
+                except ValueError:
+                    values = []
+                if len(values) != count or not all(np.isfinite(values)):
+                    raise RobotModelError(
+                        f"cannot read robot file {str(path)!r}: {kind} "
+                        f"{owner.get('name')!r}: <{tag} {attribute}={text!r}> must be "
+                        f"{'one finite number' if count == 1 else f'{count} finite numbers'}",
+                        path=str(path),
+                        element=tag,
+                        attribute=attribute,
+                    )
 
 
 def collision_geometry(model: pin.Model, path: Path) -> pin.GeometryModel:

@@ -51,12 +51,20 @@ def project(
     dt: float = 0.05,
 ) -> Instance | None:
     """Move a free tool pose into ``step``'s allowed set; None if it does not get there."""
+    return _project(step, scene, (rotation, position), iterations, dt)[0]
+
+
+def _project(
+    step: ConstraintSet, scene: Scene, start: tuple, iterations: int, dt: float = 0.05
+) -> tuple[Instance | None, int]:
+    """:func:`project` from ``start`` = (rotation, position [m]), and how many iterations it
+    took."""
     tasks = [
         (ChainTask.from_constraint(c, gain=4.0), scene.object_pose(c.object)) for c in step.chains
     ]
-    rotation = np.array(rotation, dtype=float)
-    position = np.array(position, dtype=float)
-    for _ in range(iterations):
+    rotation = np.array(start[0], dtype=float)
+    position = np.array(start[1], dtype=float)
+    for iteration in range(iterations):
         levels, complete = [], True
         for task, (r_o, p_o) in tasks:
             r_t = r_o.T
@@ -67,27 +75,54 @@ def project(
             complete &= state.complete
             levels.append(state.level)
         if complete:
-            return Instance(rotation, position)
+            return Instance(rotation, position), iteration
         twist = solve(levels, 6, damping=1e-3)
         position = position + twist[:3] * dt
         rotation = pin.exp3(twist[3:] * dt) @ rotation
-    return None
+    return None, iterations
 
 
 def sample_instances(
     step: ConstraintSet, scene: Scene, n: int, seed: int = 0, max_tries: int | None = None
 ) -> list[Instance]:
     """Up to ``n`` allowed tool poses of ``step`` (deterministic in ``seed``)."""
+    return sample_with_budget(step, scene, n, seed, max_tries)[0]
+
+
+def sample_with_budget(
+    step: ConstraintSet,
+    scene: Scene,
+    n: int,
+    seed: int = 0,
+    max_tries: int | None = None,
+    max_work: int | None = None,
+) -> tuple[list[Instance], int]:
+    """:func:`sample_instances` and how many random starts were projected (fewer than
+    ``max_tries`` = 4 n when ``n`` were found, or when ``max_work`` ran out).
+
+    ``max_work``: most chain evaluations (iterations × chains, over all starts) to spend; a
+    step no pose satisfies otherwise costs 4 n × 600 iterations of every chain (minutes)."""
     rng = np.random.default_rng(seed)
     centre = scene.object_pose(step.chains[0].object).translation
     instances: list[Instance] = []
+    work_left = max_work
+    chains = max(1, len(step.chains))
+    tries = 0
     for _ in range(max_tries or 4 * n):
         if len(instances) >= n:
             break
-        found = project(step, scene, *_random_start(rng, centre))
+        iterations = 600
+        if work_left is not None:
+            iterations = min(iterations, work_left // chains)
+            if iterations <= 0:
+                break
+        found, used = _project(step, scene, _random_start(rng, centre), iterations)
+        tries += 1
+        if work_left is not None:
+            work_left -= (used + 1) * chains
         if found is not None:
             instances.append(found)
-    return instances
+    return instances, tries
 
 
 def check_reachable(

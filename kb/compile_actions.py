@@ -60,13 +60,15 @@ def compile_actions(
 def _phrases(reader: OntologyReader, action: Any, name: str) -> list[tuple[str, Mode]]:
     """The action's move and keep phrases, normalised; at least one, none twice."""
     phrases: list[tuple[str, Mode]] = []
+    seen: set[str] = set()
     for prop, mode in (("movePhrase", Mode.MOVE), ("keepPhrase", Mode.KEEP)):
         for text in getattr(action, prop):
             phrase = normalize_phrase(str(text))
             if not phrase:
                 raise reader.fail(f"action {name!r} has an empty {prop}")
-            if any(p == phrase for p, _ in phrases):
+            if phrase in seen:
                 raise reader.fail(f"action {name!r} lists the phrase {phrase!r} twice")
+            seen.add(phrase)
             phrases.append((phrase, mode))
     if not phrases:
         raise reader.fail(

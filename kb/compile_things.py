@@ -106,10 +106,13 @@ def compile_objects(reader: OntologyReader, sizes: dict[str, Any]) -> dict[str, 
     """Every ``SpatialThing``: sizes [m] (>= 0), its linkage, parts, whole, support."""
     linkage_of = {x: Linkage(reader.name_of(x)) for x in reader.instances("Linkage")}
     objects: dict[str, ObjectInfo] = {}
+    normalized: set[str] = set()  # one lookup per object: the file's cost stays linear
     for thing in reader.instances("SpatialThing"):
         info = _object(reader, thing, linkage_of, sizes)
-        if any(normalize_name(info.name) == normalize_name(other) for other in objects):
+        key = normalize_name(info.name)
+        if key in normalized:
             raise reader.fail(f"two objects are named {info.name!r}")
+        normalized.add(key)
         objects[info.name] = info
     for name, info in objects.items():
         if info.acting_part is not None and info.acting_part not in objects:

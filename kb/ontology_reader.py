@@ -80,7 +80,15 @@ class OntologyReader:
     def name_of(self, entity: Any) -> str:
         """The ``symbolName`` of an individual, else its IRI's fragment."""
         value = single(getattr(entity, "symbolName", None))
-        return str(value).strip() if value else entity.name
+        if value is None:
+            return entity.name
+        name = str(value).strip()
+        if not name:
+            raise self.fail(
+                f"the symbolName of {entity.iri} is {str(value)!r}, blank: no plan could name "
+                f"it; give the name plans use, or remove it to use {entity.name!r}"
+            )
+        return name
 
     def classes_of(self, entity: Any) -> tuple[str, ...]:
         """The named classes ``entity`` belongs to, asserted or inferred (short names)."""

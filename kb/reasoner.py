@@ -11,7 +11,8 @@ import io
 import os
 import subprocess
 import tempfile
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import owlready2
@@ -23,6 +24,45 @@ from .syntaxes import loadable
 
 #: Seconds allowed for one reasoner run (HermiT classifies this ontology in about one).
 REASONER_TIMEOUT = 120.0
+
+
+class _TrackedTempfile:
+    """``tempfile`` as owlready2's reasoners see it: each file they make is recorded (per
+    thread) so that :func:`reason` removes it also when HermiT fails (owlready2 removes its
+    N-Triples copy of the world only on success)."""
+
+    def __init__(self) -> None:
+        self.local = threading.local()
+
+    def NamedTemporaryFile(self, *args: object, **kwargs: object):
+        # owlready2 writes, closes and (on success) removes it itself
+        handle = tempfile.NamedTemporaryFile(*args, **kwargs)  # noqa: SIM115
+        files = getattr(self.local, "files", None)
+        if files is not None:
+            files.append(handle.name)
+        return handle
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(tempfile, name)
+
+
+_TEMPFILES = _TrackedTempfile()
+_reasoning.tempfile = _TEMPFILES  # type: ignore[assignment]
+# owlready2 runs HermiT with these keyword arguments: bound it as the other Java runs are
+_reasoning._subprocess_kargs = {**_reasoning._subprocess_kargs, "timeout": REASONER_TIMEOUT}
+
+
+@contextlib.contextmanager
+def _removing_reasoner_files() -> Iterator[None]:
+    """Remove the files owlready2's reasoner makes in this thread, however it ends."""
+    _TEMPFILES.local.files = files = []
+    try:
+        yield
+    finally:
+        _TEMPFILES.local.files = None
+        for name in files:
+            with contextlib.suppress(OSError):
+                os.unlink(name)
 
 
 def load_world(closure: Closure) -> tuple[owlready2.World, str]:
@@ -50,8 +90,15 @@ def load_world(closure: Closure) -> tuple[owlready2.World, str]:
 def reason(world: owlready2.World, path: str) -> None:
     """Run HermiT once on ``world``; the inferred types and object-property values are added
     to it. Refuses an inconsistent ontology or one with unsatisfiable classes."""
+    _refuse_non_finite(world, path)
     try:
-        owlready2.sync_reasoner_hermit(world, infer_property_values=True, debug=0)
+        with _removing_reasoner_files():
+            owlready2.sync_reasoner_hermit(world, infer_property_values=True, debug=0)
+    except subprocess.TimeoutExpired:
+        raise ReasonerError(
+            f"HermiT did not finish within {_reasoning._subprocess_kargs['timeout']:g} s on {path} "
+            f"({_individuals(world)} individuals); make the ontology smaller"
+        ) from None
     except owlready2.OwlReadyInconsistentOntologyError:
         raise InconsistentOntologyError(path, explain_inconsistency(world)) from None
     except owlready2.OwlReadyJavaError as error:
@@ -69,6 +116,30 @@ def reason(world: owlready2.World, path: str) -> None:
             "classes equivalent to owl:Nothing (no individual can belong to them): "
             + ", ".join(unsatisfiable),
             classes=unsatisfiable,
+        )
+
+
+def _individuals(world: owlready2.World) -> int:
+    """How many named individuals ``world`` holds."""
+    return sum(1 for _ in world.individuals())
+
+
+def _refuse_non_finite(world: owlready2.World, path: str) -> None:
+    """A ``NaN``, ``INF`` or ``-INF`` literal (valid xsd:double, which Protégé saves) is refused
+    naming its individual and property: owlready2 hands it to HermiT as ``None``/``inf``, which
+    HermiT rejects with a Java stack trace that names neither."""
+    row = world.graph.execute(
+        "SELECT s, p FROM datas WHERE typeof(o) = 'null' OR o IN (9e999, -9e999) LIMIT 1"
+    ).fetchone()
+    if row is not None:
+        subject, prop = (
+            world._unabbreviate(x).rpartition("#")[2] if x > 0 else "an anonymous node" for x in row
+        )
+        raise OntologyLoadError(
+            path,
+            f"{prop} of {subject!r} is NaN or infinite; give a finite number",
+            entity=subject,
+            property=prop,
         )
 
 

@@ -17,7 +17,7 @@ from symbolink.core import Linkage, Mode, Relation, RuleKind, UnknownNameError
 from .names import class_type_name, normalize_name, normalize_phrase
 
 #: Bumped whenever the compiled snapshot's content or types change (invalidates the cache).
-COMPILER_VERSION = "symbolink-kb-6"
+COMPILER_VERSION = "symbolink-kb-7"
 
 
 def _readonly(mapping: Mapping) -> types.MappingProxyType:

@@ -6,9 +6,10 @@ For POST/PUT/PATCH with a body it answers, as a problem document:
   counted while it streams in (chunked uploads have no length), grows past it;
 * 415 when the content type is not ``application/json`` (or ``application/*+json``), or names a
   charset other than UTF-8;
-* 400 when the body is not UTF-8 (with the byte offset), not JSON (with line and column), nests
-  too deep, uses ``NaN`` / ``Infinity`` (not JSON, though Python's parser accepts them), or has
-  an integer of more than :data:`MAX_INTEGER_DIGITS` digits (which ``int()`` refuses). A number
+* 400 when the body is not UTF-8 (with the byte offset) or not strict JSON
+  (:func:`symbolink.core.strict_json.strict_loads`: not JSON, with line and column; nesting too
+  deep; ``NaN`` / ``Infinity``, not JSON, though Python's parser accepts them; an integer of
+  more than 4300 digits, which ``int()`` refuses; a member given twice in one object). A number
   beyond the float range is left to the schema, which refuses it at its field (not finite).
 
 A body that passes is handed on unchanged (replayed from memory; it is at most the limit),
@@ -17,12 +18,11 @@ and left with its JSON value in the scope for a :class:`~.lean_route.LeanRoute`.
 
 from __future__ import annotations
 
-import json
-import re
 from collections.abc import Awaitable, Callable, MutableMapping
 from typing import Any
 
 from starlette.datastructures import Headers
+from symbolink.core.strict_json import CONSTANT, INTEGER, MEMBER, SYNTAX, JsonRefusal, strict_loads
 
 from .lean_route import BODY_KEY
 from .problems import problem_response
@@ -34,59 +34,6 @@ Send = Callable[[Message], Awaitable[None]]
 ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
 
 _METHODS_WITH_BODY = frozenset({"POST", "PUT", "PATCH"})
-
-#: A JSON string literal (skipped) or one of the non-JSON constants Python's parser accepts.
-_CONSTANT = re.compile(r'"(?:[^"\\]|\\.)*"|(-?Infinity|NaN)')
-
-#: A JSON string literal (skipped) or a JSON number.
-_NUMBER = re.compile(r'"(?:[^"\\]|\\.)*"|(-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)')
-
-#: Most digits of a JSON integer: Python's default limit of integer-string conversion.
-MAX_INTEGER_DIGITS = 4300
-
-
-class _NotJson(ValueError):
-    """A JSON constant (NaN, Infinity, -Infinity) that JSON itself does not have."""
-
-
-class _DuplicateKey(ValueError):
-    """A JSON object that names one member twice: ``args`` = (the name,)."""
-
-
-def _unique_members(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    members = dict(pairs)
-    if len(members) != len(pairs):
-        seen: set[str] = set()
-        for key, _ in pairs:
-            if key in seen:
-                raise _DuplicateKey(key)
-            seen.add(key)
-    return members
-
-
-class _BadNumber(ValueError):
-    """A JSON integer Python cannot convert: ``args`` = (its literal, why)."""
-
-
-def _reject_constant(name: str) -> float:
-    raise _NotJson(name)
-
-
-def _parse_int(literal: str) -> int:
-    digits = len(literal) - literal.startswith("-")
-    if digits > MAX_INTEGER_DIGITS:
-        raise _BadNumber(
-            literal, f"an integer of {digits} digits (at most {MAX_INTEGER_DIGITS} are accepted)"
-        )
-    try:
-        return int(literal)
-    except ValueError:  # a lower limit set by sys.set_int_max_str_digits
-        raise _BadNumber(literal, f"an integer of {digits} digits (too many)") from None
-
-
-def _line_column(text: str, where: int) -> tuple[int, int]:
-    """1-based line and column of the character at offset ``where``."""
-    return text.count("\n", 0, where) + 1, where - (text.rfind("\n", 0, where) + 1) + 1
 
 
 def _is_json(content_type: str) -> tuple[bool, str | None]:
@@ -118,49 +65,32 @@ def check_json_body(body: bytes) -> tuple[Failure | None, Any]:
             {"position": error.start},
         ), None
     try:
-        return None, json.loads(
-            text,
-            parse_constant=_reject_constant,
-            parse_int=_parse_int,
-            object_pairs_hook=_unique_members,
+        return None, strict_loads(text)
+    except JsonRefusal as refusal:
+        return ("malformed-body", *_refusal_detail(refusal)), None
+
+
+def _refusal_detail(refusal: JsonRefusal) -> tuple[str, dict[str, Any]]:
+    """The problem's detail and extensions for a body :func:`.strict_loads` refused."""
+    where = {"line": refusal.line, "column": refusal.column, "position": refusal.position}
+    at = f"line {refusal.line}, column {refusal.column}"
+    if refusal.kind == MEMBER:
+        return (
+            f"the member {refusal.what!r} is given twice in one JSON object; give each member "
+            "once (JSON parsers differ on which one counts)",
+            {"member": refusal.what},
         )
-    except _DuplicateKey as error:
-        (key,) = error.args
+    if refusal.kind == CONSTANT:
         return (
-            "malformed-body",
-            f"the member {key!r} is given twice in one JSON object; give each member once "
-            "(JSON parsers differ on which one counts)",
-            {"member": key},
-        ), None
-    except _NotJson as error:
-        where = next(
-            (m.start(1) for m in _CONSTANT.finditer(text) if m.group(1)), text.find(str(error))
+            f"{refusal.what} is not a JSON value ({at}); JSON has no NaN or Infinity: send a "
+            "finite number, or null for an unbounded range end",
+            where,
         )
-        line, column = _line_column(text, where)
-        return (
-            "malformed-body",
-            f"{error} is not a JSON value (line {line}, column {column}); JSON has no "
-            "NaN or Infinity: send a finite number, or null for an unbounded range end",
-            {"line": line, "column": column, "position": where},
-        ), None
-    except _BadNumber as error:
-        literal, why = error.args
-        # json.loads parses in order: the first number spelled so is the one it refused.
-        where = next((m.start(1) for m in _NUMBER.finditer(text) if m.group(1) == literal), 0)
-        line, column = _line_column(text, where)
-        return (
-            "malformed-body",
-            f"{why} at line {line}, column {column}; send a smaller number",
-            {"line": line, "column": column, "position": where},
-        ), None
-    except json.JSONDecodeError as error:
-        return (
-            "malformed-body",
-            f"the body is not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}",
-            {"line": error.lineno, "column": error.colno, "position": error.pos},
-        ), None
-    except RecursionError:
-        return ("malformed-body", "the JSON body nests too deeply", {}), None
+    if refusal.kind == INTEGER:
+        return f"{refusal.what} at {at}; send a smaller number", where
+    if refusal.kind == SYNTAX:
+        return f"the body is not valid JSON: {refusal.what} at {at}", where
+    return "the JSON body nests too deeply", {}
 
 
 class BodyGuard:

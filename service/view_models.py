@@ -111,7 +111,10 @@ class InstanceGroupOut(Out):
     label: str
     constraints: list[str] = Field(description="The step's constraints in this group.")
     poses: list[PoseWire] = Field(description="Allowed poses of the tool frame. " + _POSE)
-    tries: int = Field(description="Random starts projected to find them.")
+    tries: int = Field(
+        description="Random starts projected to find them (at most 4 n; fewer once n are found "
+        "or the work bound of one request is spent)."
+    )
 
 
 class ToolShapeOut(Out):

@@ -1,8 +1,9 @@
 """``POST /v1/instances``: allowed tool poses of a step, with and without one constraint.
 
 The paper's figures 5 and 6 as data: random tool poses are projected into the step's allowed
-set by :func:`symbolink.evaluation.instances.sample_instances` (the controller's own law on a
-free-floating tool). Read-only; runs in the bounded execution pool.
+set by :func:`symbolink.evaluation.instances.sample_with_budget` (the controller's own law on a
+free-floating tool). Read-only; runs in a thread of this process under the viewer's limiter (one
+at a time), its work bounded by :data:`MAX_INSTANCE_WORK` chain evaluations per group.
 """
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ from ..view_models import InstancesOut, InstancesRequest
 from ..viewer_runtime import LimiterDep, RuntimeDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
+
+#: Most chain evaluations (projection iterations × chains) one group may spend: the bundled
+#: plans' steps take at most 2,200 for n = 40 (0.4 s); a step no pose satisfies would take
+#: 4 n × 600 × chains (118 s for six chains with `without`), in this process, unstoppable.
+MAX_INSTANCE_WORK = 20_000
 
 
 def _plan(body: InstancesRequest, settings: Any) -> Any:
@@ -81,7 +87,7 @@ async def instances(
     """Up to `n` tool poses that satisfy every chain of `step` (bundled scene and robot), and,
     with `without`, as many for the same step without that constraint: what the constraint
     rules out. Deterministic in `seed`. Nothing is stored or changed."""
-    from symbolink.evaluation.instances import sample_instances
+    from symbolink.evaluation.instances import sample_with_budget
 
     from ..scene_view import pose_wire, tool_shapes, visual_model  # Pinocchio: not at import
 
@@ -95,13 +101,15 @@ async def instances(
         frame = scene.robot_frame(tool)
         answer_groups = []
         for label, constraint_set, members in groups:
-            found = sample_instances(constraint_set, scene, body.n, body.seed)
+            found, tries = sample_with_budget(
+                constraint_set, scene, body.n, body.seed, max_work=MAX_INSTANCE_WORK
+            )
             answer_groups.append(
                 {
                     "label": label,
                     "constraints": members,
                     "poses": [pose_wire(i.rotation, i.position) for i in found],
-                    "tries": 4 * body.n,
+                    "tries": tries,
                 }
             )
         return {
