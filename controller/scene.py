@@ -44,8 +44,8 @@ WORLD = "world"
 MAX_SUPPORT_DEPTH = 1000
 
 #: Most objects with a ``shape`` a scene may hold: Pinocchio's ``addGeometryObject`` resizes an
-#: ngeoms × ngeoms pair map on each call, so building the collision model costs the cube of
-#: their number (1,600 shapes took 4 s, 3,200 took 45 s; 512 take 0.1 s).
+#: ngeoms × ngeoms pair map on each call, so building the collision model costs about the cube
+#: of their number (seconds at a few thousand shapes, held in the one execution slot).
 MAX_SHAPED_OBJECTS = 512
 
 

@@ -24,9 +24,9 @@ from ..viewer_runtime import LimiterDep, RuntimeDep
 
 router = APIRouter(prefix="/v1", tags=["plans"])
 
-#: Most chain evaluations (projection iterations × chains) one group may spend: the bundled
-#: plans' steps take at most 2,200 for n = 40 (0.4 s); a step no pose satisfies would take
-#: 4 n × 600 × chains (118 s for six chains with `without`), in this process, unstoppable.
+#: Most chain evaluations (projection iterations × chains) one group may spend: a step no pose
+#: satisfies would otherwise take 4 n × 600 × chains (minutes for six chains and n = 40), in
+#: this process, unstoppable; the bundled plans' steps need far fewer.
 MAX_INSTANCE_WORK = 20_000
 
 

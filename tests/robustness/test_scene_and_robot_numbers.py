@@ -91,9 +91,14 @@ def test_a_urdf_number_urdfdom_would_drop_or_misread_is_refused_naming_it(
 
 
 def test_the_bundled_robot_keeps_every_collision_shape():
+    """The new check lets the bundled URDF through, and none of its <collision> elements is
+    dropped on the way (urdfdom drops one it cannot parse, silently)."""
+    import xml.etree.ElementTree as ElementTree
+
+    declared = len(ElementTree.parse(bundled_urdf_path()).getroot().findall("link/collision"))
     robot = load_robot()
-    names = {g.name for g in robot.geometry.geometryObjects}
-    assert "lwr_link_1_0" in names and len(names) == robot.geometry.ngeoms
+    assert declared > 0 and robot.geometry.ngeoms == declared
+    assert "lwr_link_1_0" in {g.name for g in robot.geometry.geometryObjects}
 
 
 def _height_chain(obj: str, low: float, high: float):

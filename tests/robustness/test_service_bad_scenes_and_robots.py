@@ -5,12 +5,12 @@ the known robots are only the ones that would be accepted.
 
 from __future__ import annotations
 
-import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
+from robot_folders import robots_folder
 from service_fixtures import (
     assert_problem,
     bundled_scene_document,
@@ -18,7 +18,6 @@ from service_fixtures import (
     client_for,
     small_settings,
 )
-from symbolink.controller.robot_model import bundled_urdf_path
 
 
 @pytest.mark.parametrize(
@@ -62,13 +61,7 @@ def test_a_non_normalised_quaternion_is_422_naming_the_object_and_the_norm(
 def robots(tmp_path_factory) -> Path:
     """A robots folder with one URDF, a symlink to a URDF outside it and a symlinked folder."""
     root = tmp_path_factory.mktemp("robots-dirs")
-    inside = root / "robots"
-    outside = root / "outside"
-    inside.mkdir()
-    outside.mkdir()
-    shutil.copyfile(bundled_urdf_path(), inside / "arm.urdf")
-    shutil.copyfile(bundled_urdf_path(), outside / "secret.urdf")
-    (inside / "escape.urdf").symlink_to(outside / "secret.urdf")
+    inside, outside = robots_folder(root)
     (inside / "elsewhere").symlink_to(outside, target_is_directory=True)
     return root
 

@@ -6,7 +6,6 @@ every ``open`` during the request is recorded with an audit hook, and Pinocchio'
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 import threading
 from collections.abc import Iterator
@@ -14,13 +13,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from robot_folders import robots_folder
 from service_fixtures import (
     AUTH,
     chain_body,
     client_for,
     small_settings,
 )
-from symbolink.controller.robot_model import bundled_urdf_path
 from symbolink.kb import bundled_ontology_path
 
 
@@ -70,15 +69,9 @@ def recorder() -> Iterator[OpenRecorder]:
 def places(tmp_path_factory) -> dict[str, Path]:
     """A robots folder (one URDF, an escaping symlink) and secret files outside it."""
     root = tmp_path_factory.mktemp("file-reads")
-    robots = root / "robots"
-    outside = root / "outside"
-    robots.mkdir()
-    outside.mkdir()
-    shutil.copyfile(bundled_urdf_path(), robots / "arm.urdf")
-    shutil.copyfile(bundled_urdf_path(), outside / "secret.urdf")
+    robots, outside = robots_folder(root)
     (outside / "secret.owl").write_bytes(bundled_ontology_path().read_bytes())
     (outside / "secret.json").write_text('{"name": "secret scene"}')
-    (robots / "escape.urdf").symlink_to(outside / "secret.urdf")
     return {"root": root, "robots": robots, "outside": outside}
 
 
